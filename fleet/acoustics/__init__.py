@@ -1,0 +1,1 @@
+"""Acoustic navigation: USBL measurements and fix timing."""

@@ -1,0 +1,33 @@
+"""The Python API behind every front end."""
+
+from __future__ import annotations
+
+from importlib.resources import files
+from pathlib import Path
+from typing import Callable
+
+from fleet import engine
+from fleet.results import Results
+from fleet.scenario import Scenario
+
+
+def default_scenario_path() -> Path:
+    """The built-in default scenario (the thesis basic model, sigma_w 0.1, sigma_alpha 0.4)."""
+    return Path(str(files("fleet") / "data" / "default.yaml"))
+
+
+def simulate(
+    scenario: Scenario,
+    trials: int | None = None,
+    seed: int | None = None,
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> Results:
+    """Run a scenario's Monte Carlo trials; return :class:`Results`.
+
+    ``trials`` and ``seed`` default to the scenario's. ``workers`` threads share
+    the fixed blocks of trials; the result is bit-identical for any value.
+    """
+    seed = scenario.seed if seed is None else int(seed)
+    params, state = engine.run(scenario, trials=trials, seed=seed, workers=workers, progress=progress)
+    return Results(scenario=scenario, params=params, state=state, seed=seed)

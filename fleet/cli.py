@@ -1,0 +1,185 @@
+"""The ``fleet`` command line: parse, call the API, print. Nothing else lives here.
+
+Bad input prints one line ``FILE:LINE: field.path: message`` on stderr and
+exits with status 2.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator, List, Optional
+
+import typer
+
+from fleet.scenario import InputError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="fleet: simulate deploying landers and vertical gliders from one ship.",
+    pretty_exceptions_enable=False,
+)
+
+EXIT_INPUT = 2
+
+
+def _fail(err: Exception) -> None:
+    typer.echo(str(err).replace("\n", " "), err=True)
+    raise typer.Exit(EXIT_INPUT)
+
+
+@contextmanager
+def _progress(label: str, quiet: bool) -> Iterator:
+    """A rich progress bar on a terminal; silent otherwise or with --quiet."""
+    if quiet or not sys.stderr.isatty():
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    with Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    ) as bar:
+        task = bar.add_task(label, total=None)
+
+        def update(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        yield update
+
+
+def _load(path: Optional[Path], overrides: List[str]):
+    from fleet.api import default_scenario_path
+    from fleet.scenario import load_scenario
+
+    return load_scenario(path or default_scenario_path(), overrides=overrides)
+
+
+@app.command()
+def run(
+    scenario: Optional[Path] = typer.Argument(
+        None, help="Scenario YAML file (default: the built-in default scenario)."
+    ),
+    trials: Optional[int] = typer.Option(None, "--trials", "-n", min=1, help="Override trials."),
+    seed: Optional[int] = typer.Option(None, "--seed", min=0, help="Override the seed."),
+    set_: List[str] = typer.Option([], "--set", help="Override a field: dotted.path=value."),
+    out: Path = typer.Option(Path("fleet-out"), "--out", "-o", help="Output directory."),
+    workers: Optional[int] = typer.Option(None, "--workers", "-w", min=1, help="Threads (default: all cores)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
+) -> None:
+    """Run a scenario's Monte Carlo trials; write summary.json and landings.parquet."""
+    import os
+
+    from fleet.api import simulate
+
+    try:
+        sc = _load(scenario, set_)
+    except InputError as err:
+        _fail(err)
+    workers = workers or os.cpu_count() or 1
+    start = time.perf_counter()
+    with _progress(f"{sc.name}", quiet) as update:
+        res = simulate(sc, trials=trials, seed=seed, workers=workers, progress=update)
+    elapsed = time.perf_counter() - start
+    paths = res.write(out)
+    if not quiet:
+        _print_summary(res.summary, elapsed, paths)
+
+
+def _print_summary(s: dict, elapsed: float, paths: dict) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=f"{s['scenario']}: {s['trials']} trials x {s['vehicles_per_trial']} vehicles", show_header=True)
+    t.add_column("figure")
+    t.add_column("value", justify="right")
+    lo, hi = s["sigma_x_ci95_m"]
+    rows = [
+        ("landed", f"{s['landed']} of {s['trials'] * s['vehicles_per_trial']}"),
+        ("sigma_x (m) [95% CI]", f"{s['sigma_x_m']:.3f} [{lo:.3f}, {hi:.3f}]"),
+        ("sigma_y (m)", f"{s['sigma_y_m']:.3f}"),
+        ("radial RMS (m)", f"{s['radial_rms_m']:.3f}"),
+        ("CEP50 / CEP95 (m)", f"{s['cep50_m']:.3f} / {s['cep95_m']:.3f}"),
+        (f"P(within {s['tolerance_m']:g} m)", f"{s['p_within_tolerance']:.4f}"),
+        ("mean descent time (s)", f"{s['mean_descent_time_s']:.1f}"),
+        ("mean fix interval (s)", f"{s['mean_fix_interval_s']:.3f}"),
+        ("wall time (s)", f"{elapsed:.2f}"),
+    ]
+    for k, v in rows:
+        t.add_row(k, v)
+    con = Console()
+    con.print(t)
+    con.print(f"wrote {paths['summary']} and {paths['landings']}")
+
+
+@app.command()
+def validate(
+    scenario: Path = typer.Argument(..., help="Scenario YAML file."),
+    set_: List[str] = typer.Option([], "--set", help="Override a field: dotted.path=value."),
+) -> None:
+    """Check a scenario file; exit 2 with a one-line error if it is bad."""
+    try:
+        sc = _load(scenario, set_)
+    except InputError as err:
+        _fail(err)
+    typer.echo(f"{scenario}: ok ({sc.name}: {sc.vehicles_per_trial} vehicles per trial, {sc.trials} trials)")
+
+
+@app.command()
+def schema() -> None:
+    """Print the scenario JSON Schema (for editor autocompletion)."""
+    from fleet.scenario import Scenario
+
+    typer.echo(json.dumps(Scenario.model_json_schema(), indent=2))
+
+
+@app.command()
+def reproduce(
+    out: Path = typer.Option(Path("fleet-reproduce"), "--out", "-o", help="Output directory."),
+    trials: int = typer.Option(10_000, "--trials", "-n", min=2, help="Trials per cell."),
+    gains: str = typer.Option("1", "--gains", help="Comma-separated gains K (1/rad)."),
+    seed: int = typer.Option(1, "--seed", min=0),
+    workers: Optional[int] = typer.Option(None, "--workers", "-w", min=1),
+    quiet: bool = typer.Option(False, "--quiet", "-q"),
+) -> None:
+    """Reproduce the reference study's K = 1 tables; write thesis_tables.csv and report.md."""
+    import os
+
+    from fleet import reproduce as rep
+
+    try:
+        gain_list = [float(g) for g in gains.split(",") if g.strip()]
+        if not gain_list or any(g < 0 for g in gain_list):
+            raise ValueError
+    except ValueError:
+        _fail(InputError("--gains", None, "gains", f"expected comma-separated non-negative numbers, got {gains!r}"))
+    if 1.0 not in gain_list:
+        gain_list = [1.0] + gain_list  # the published tables are K = 1
+    workers = workers or os.cpu_count() or 1
+    with _progress("thesis grid", quiet) as update:
+        rows = rep.reproduce(trials=trials, gains=gain_list, seed=seed, workers=workers, progress=update)
+    out.mkdir(parents=True, exist_ok=True)
+    rep.write_csv(rows, out / "thesis_tables.csv")
+    (out / "report.md").write_text(rep.report(rows, trials, seed))
+    if not quiet:
+        basic = [r for r in rows if r["model"] == "basic" and r["K"] == 1.0]
+        inside = sum(bool(r["published_in_band"]) for r in basic)
+        typer.echo(f"basic K=1: {inside} of {len(basic)} published cells inside our 100-trial band")
+        typer.echo(f"wrote {out / 'thesis_tables.csv'} and {out / 'report.md'}")
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

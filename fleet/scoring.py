@@ -1,0 +1,72 @@
+"""Placement metrics and their confidence intervals.
+
+Inputs are flat numpy arrays over all (trial, vehicle) pairs; nothing here
+reads files or imports pandas.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats
+
+
+def sigma_ci(sigma: float, n: int, level: float = 0.95) -> tuple[float, float]:
+    """Chi-square confidence interval of a normal standard deviation.
+
+    With s the sample standard deviation (ddof=1) of n draws,
+    (n-1) s^2 / sigma^2 ~ chi2(n-1), so sigma lies in
+    [s sqrt((n-1)/chi2_hi), s sqrt((n-1)/chi2_lo)] with probability ``level``.
+    """
+    if n < 2 or not math.isfinite(sigma):
+        return (math.nan, math.nan)
+    a = (1.0 - level) / 2.0
+    lo = stats.chi2.ppf(1.0 - a, n - 1)
+    hi = stats.chi2.ppf(a, n - 1)
+    return (sigma * math.sqrt((n - 1) / lo), sigma * math.sqrt((n - 1) / hi))
+
+
+def sample_sigma_band(sigma: float, n: int, level: float = 0.95) -> tuple[float, float]:
+    """Range a sample standard deviation of n draws falls in, given the true sigma.
+
+    The inverse view of :func:`sigma_ci`: s lies in
+    [sigma sqrt(chi2_lo/(n-1)), sigma sqrt(chi2_hi/(n-1))] with probability
+    ``level``. Used to ask whether a published 100-trial figure is consistent
+    with our (much more precise) estimate.
+    """
+    a = (1.0 - level) / 2.0
+    lo = stats.chi2.ppf(a, n - 1)
+    hi = stats.chi2.ppf(1.0 - a, n - 1)
+    return (sigma * math.sqrt(lo / (n - 1)), sigma * math.sqrt(hi / (n - 1)))
+
+
+def _std(x: np.ndarray) -> float:
+    return float(np.std(x, ddof=1)) if x.size >= 2 else math.nan
+
+
+def placement_summary(
+    error_x: np.ndarray, error_y: np.ndarray, tolerance_m: float, total: int | None = None
+) -> dict[str, float | list[float]]:
+    """Landing-error statistics of landed vehicles (metres).
+
+    ``total`` counts every vehicle, landed or not; vehicles that did not land
+    count as outside the tolerance.
+    """
+    r = np.hypot(error_x, error_y)
+    n = int(error_x.size)
+    total = n if total is None else int(total)
+    sx, sy = _std(error_x), _std(error_y)
+    return {
+        "sigma_x_m": sx,
+        "sigma_y_m": sy,
+        "sigma_x_ci95_m": list(sigma_ci(sx, n)),
+        "sigma_y_ci95_m": list(sigma_ci(sy, n)),
+        "mean_error_x_m": float(np.mean(error_x)) if n else math.nan,
+        "mean_error_y_m": float(np.mean(error_y)) if n else math.nan,
+        "radial_rms_m": float(np.sqrt(np.mean(r * r))) if n else math.nan,
+        "cep50_m": float(np.quantile(r, 0.5)) if n else math.nan,
+        "cep95_m": float(np.quantile(r, 0.95)) if n else math.nan,
+        "p_within_tolerance": float(np.sum(r <= tolerance_m) / total) if total else math.nan,
+        "tolerance_m": float(tolerance_m),
+    }

@@ -1,0 +1,51 @@
+"""Kinematic motion models (MODELS.md 3.1, 3.2, 3.4).
+
+Compiled helpers called per vehicle from the engine kernel.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from fleet.constants import EXTENDED_A, EXTENDED_B, EXTENDED_C
+from fleet.vehicles import MODEL_EXTENDED
+
+
+@njit(inline="always", cache=True)
+def extended_dive_rate(lateral_speed_mps: float, nominal_mps: float) -> float:
+    """Dive rate of the extended model at a lateral speed (Eq. 3.9).
+
+    zdot = -(b + sqrt(b^2 - 4ac + 4a|xdot|)) / (2a) for the 1 m/s prototype.
+    For another nominal dive rate both speeds are scaled by it (the glide
+    polar of a drag-dominated body scales with speed): zdot = zdot0 f(|xdot| / zdot0).
+    """
+    u = lateral_speed_mps / nominal_mps
+    disc = EXTENDED_B * EXTENDED_B - 4.0 * EXTENDED_A * EXTENDED_C + 4.0 * EXTENDED_A * u
+    if disc < 0.0:  # beyond the curve's maximum: only reachable without saturation
+        disc = 0.0
+    return nominal_mps * (-(EXTENDED_B + math.sqrt(disc)) / (2.0 * EXTENDED_A))
+
+
+@njit(inline="always", cache=True)
+def dive_rate(model: int, lateral_speed_mps: float, nominal_mps: float) -> float:
+    """Current dive rate of a vehicle (m/s)."""
+    if model == MODEL_EXTENDED:
+        return extended_dive_rate(lateral_speed_mps, nominal_mps)
+    return nominal_mps
+
+
+@njit(inline="always", cache=True)
+def step_to_bottom(
+    depth_m: float, bottom_m: float, zdot_mps: float, dt_s: float
+) -> tuple[float, bool]:
+    """Length of this step (s) and whether it ends on the bottom.
+
+    The step is ``dt_s``, or shorter so that the vehicle stops exactly at the
+    bottom instead of overshooting it.
+    """
+    remaining = bottom_m - depth_m
+    if zdot_mps * dt_s >= remaining:
+        return remaining / zdot_mps, True
+    return dt_s, False
