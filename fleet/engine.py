@@ -105,32 +105,39 @@ def _step_kernel(
             if status[i, j] != FALLING:
                 continue
             d = depth[i, j]
+            x = pos[i, j, 0]
+            y = pos[i, j, 1]
+            mx = meas[i, j, 0]
+            my = meas[i, j, 1]
             # deliver_fix: thesis sample-and-hold, true angle plus bearing noise
             if t >= next_fix[i, j]:
-                meas[i, j, 0] = true_angle(pos[i, j, 0], d) + sa * g_meas.standard_normal()
-                meas[i, j, 1] = true_angle(pos[i, j, 1], d) + sa * g_meas.standard_normal()
+                mx = true_angle(x, d) + sa * g_meas.standard_normal()
+                my = true_angle(y, d) + sa * g_meas.standard_normal()
+                meas[i, j, 0] = mx
+                meas[i, j, 1] = my
                 next_fix[i, j] = thesis_next_fix(t, d, c)
                 if fixes[i, j] == 0:
                     first_fix[i, j] = t
                 last_fix[i, j] = t
                 fixes[i, j] += 1
             # estimate: low-pass filter on the held measurement
-            fx = low_pass(filt[i, j, 0], meas[i, j, 0], kf[j])
-            fy = low_pass(filt[i, j, 1], meas[i, j, 1], kf[j])
+            fx = low_pass(filt[i, j, 0], mx, kf[j])
+            fy = low_pass(filt[i, j, 1], my, kf[j])
             filt[i, j, 0] = fx
             filt[i, j, 1] = fy
             # control: proportional on the angle, saturated, dive rate follows
-            vx, vy, speed = saturate(
-                command(law[j], gain[j], fx, zdot0[j]),
-                command(law[j], gain[j], fy, zdot0[j]),
-                vmax[j],
+            ref = zdot0[j]
+            vx, vy, speed2 = saturate(
+                command(law[j], gain[j], fx, ref), command(law[j], gain[j], fy, ref), vmax[j]
             )
-            zdot = dive_rate(model[j], speed, zdot0[j])
+            zdot = dive_rate(model[j], speed2, ref)
             # move_vehicles, stopping exactly at the bottom
             h, touchdown = step_to_bottom(d, bottom, zdot, dt)
             s = noise[j] * (sqdt if h == dt else math.sqrt(h))
-            pos[i, j, 0] += vx * h + s * g_process.standard_normal()
-            pos[i, j, 1] += vy * h + s * g_process.standard_normal()
+            x += vx * h + s * g_process.standard_normal()
+            y += vy * h + s * g_process.standard_normal()
+            pos[i, j, 0] = x
+            pos[i, j, 1] = y
             vel[i, j, 0] = vx
             vel[i, j, 1] = vy
             dive[i, j] = zdot
@@ -139,7 +146,7 @@ def _step_kernel(
                 depth[i, j] = bottom
                 status[i, j] = LANDED
                 landing_time[i, j] = t + h
-                impact_speed[i, j] = math.sqrt(zdot * zdot + speed * speed)
+                impact_speed[i, j] = math.sqrt(zdot * zdot + speed2)
             else:
                 depth[i, j] = d + zdot * h
                 falling += 1

@@ -9,7 +9,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats
+from scipy.special import chdtri
+
+
+def _chi2_ppf(q: float, df: int) -> float:
+    """Quantile of chi-square(df); scipy.special's inverse survival function."""
+    return float(chdtri(df, 1.0 - q))
 
 
 def sigma_ci(sigma: float, n: int, level: float = 0.95) -> tuple[float, float]:
@@ -22,8 +27,8 @@ def sigma_ci(sigma: float, n: int, level: float = 0.95) -> tuple[float, float]:
     if n < 2 or not math.isfinite(sigma):
         return (math.nan, math.nan)
     a = (1.0 - level) / 2.0
-    lo = stats.chi2.ppf(1.0 - a, n - 1)
-    hi = stats.chi2.ppf(a, n - 1)
+    lo = _chi2_ppf(1.0 - a, n - 1)
+    hi = _chi2_ppf(a, n - 1)
     return (sigma * math.sqrt((n - 1) / lo), sigma * math.sqrt((n - 1) / hi))
 
 
@@ -36,8 +41,8 @@ def sample_sigma_band(sigma: float, n: int, level: float = 0.95) -> tuple[float,
     with our (much more precise) estimate.
     """
     a = (1.0 - level) / 2.0
-    lo = stats.chi2.ppf(a, n - 1)
-    hi = stats.chi2.ppf(1.0 - a, n - 1)
+    lo = _chi2_ppf(a, n - 1)
+    hi = _chi2_ppf(1.0 - a, n - 1)
     return (sigma * math.sqrt(lo / (n - 1)), sigma * math.sqrt(hi / (n - 1)))
 
 

@@ -36,9 +36,12 @@ def command(law: int, gain: float, angle_rad: float, ref_speed_mps: float) -> fl
 
 @njit(inline="always", cache=True)
 def saturate(vx: float, vy: float, vmax: float) -> tuple[float, float, float]:
-    """Limit the horizontal speed's magnitude to ``vmax``; return (vx, vy, speed)."""
-    speed = math.sqrt(vx * vx + vy * vy)
-    if speed > vmax:
-        s = vmax / speed
-        return vx * s, vy * s, vmax
-    return vx, vy, speed
+    """Limit the horizontal speed's magnitude to ``vmax``; return (vx, vy, speed^2).
+
+    The square root is taken only when the speed saturates (hot path).
+    """
+    speed2 = vx * vx + vy * vy
+    if speed2 > vmax * vmax:
+        s = vmax / math.sqrt(speed2)
+        return vx * s, vy * s, vmax * vmax
+    return vx, vy, speed2

@@ -29,10 +29,10 @@ def extended_dive_rate(lateral_speed_mps: float, nominal_mps: float) -> float:
 
 
 @njit(inline="always", cache=True)
-def dive_rate(model: int, lateral_speed_mps: float, nominal_mps: float) -> float:
-    """Current dive rate of a vehicle (m/s)."""
+def dive_rate(model: int, lateral_speed2: float, nominal_mps: float) -> float:
+    """Current dive rate of a vehicle (m/s), given its lateral speed squared (m^2/s^2)."""
     if model == MODEL_EXTENDED:
-        return extended_dive_rate(lateral_speed_mps, nominal_mps)
+        return extended_dive_rate(math.sqrt(lateral_speed2), nominal_mps)
     return nominal_mps
 
 
