@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from fleet import constants as C
 
@@ -28,6 +28,8 @@ class _Strict(BaseModel):
 
 PositiveFloat = Annotated[float, Field(gt=0.0)]
 NonNegFloat = Annotated[float, Field(ge=0.0)]
+#: Group names are identifiers (they become column values and file names).
+GroupName = Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$", max_length=64)]
 
 
 class TimeConfig(_Strict):
@@ -172,18 +174,10 @@ class Scenario(_Strict):
     navigation: NavigationConfig = Field(
         default_factory=NavigationConfig, description="Acoustic navigation."
     )
-    fleet: dict[str, GroupConfig] = Field(
+    fleet: dict[GroupName, GroupConfig] = Field(
         min_length=1, description="Groups of identical vehicles, by name."
     )
     scoring: ScoringConfig = Field(default_factory=ScoringConfig, description="Scoring.")
-
-    @field_validator("fleet")
-    @classmethod
-    def _group_names(cls, v: dict[str, GroupConfig]) -> dict[str, GroupConfig]:
-        for name in v:
-            if not name.isidentifier():
-                raise ValueError(f"group name {name!r} must be an identifier")
-        return v
 
     @property
     def vehicles_per_trial(self) -> int:

@@ -146,7 +146,7 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[tuple, int]]:
     except yaml.YAMLError as exc:
         raise InputError(source, None, "(yaml)", str(exc).replace("\n", " ")) from None
     except RecursionError:
-        raise InputError(source, None, "(yaml)", "nesting too deep") from None
+        raise InputError(source, 1, "(yaml)", "nesting too deep") from None
     finally:
         loader.dispose()
     return data, _line_map(node)
