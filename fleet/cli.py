@@ -9,9 +9,9 @@ from __future__ import annotations
 import json
 import sys
 import time
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator, List, Optional
 
 import typer
 
@@ -57,7 +57,7 @@ def _progress(label: str, quiet: bool) -> Iterator:
         yield update
 
 
-def _load(path: Optional[Path], overrides: List[str]):
+def _load(path: Path | None, overrides: list[str]):
     from fleet.api import default_scenario_path
     from fleet.scenario import load_scenario
 
@@ -66,14 +66,14 @@ def _load(path: Optional[Path], overrides: List[str]):
 
 @app.command()
 def run(
-    scenario: Optional[Path] = typer.Argument(
+    scenario: Path | None = typer.Argument(
         None, help="Scenario YAML file (default: the built-in default scenario)."
     ),
-    trials: Optional[int] = typer.Option(None, "--trials", "-n", min=1, help="Override trials."),
-    seed: Optional[int] = typer.Option(None, "--seed", min=0, help="Override the seed."),
-    set_: List[str] = typer.Option([], "--set", help="Override a field: dotted.path=value."),
+    trials: int | None = typer.Option(None, "--trials", "-n", min=1, help="Override trials."),
+    seed: int | None = typer.Option(None, "--seed", min=0, help="Override the seed."),
+    set_: list[str] = typer.Option([], "--set", help="Override a field: dotted.path=value."),
     out: Path = typer.Option(Path("fleet-out"), "--out", "-o", help="Output directory."),
-    workers: Optional[int] = typer.Option(None, "--workers", "-w", min=1, help="Threads (default: all cores)."),
+    workers: int | None = typer.Option(None, "--workers", "-w", min=1, help="Threads (default: all cores)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
 ) -> None:
     """Run a scenario's Monte Carlo trials; write summary.json and landings.parquet."""
@@ -124,7 +124,7 @@ def _print_summary(s: dict, elapsed: float, paths: dict) -> None:
 @app.command()
 def validate(
     scenario: Path = typer.Argument(..., help="Scenario YAML file."),
-    set_: List[str] = typer.Option([], "--set", help="Override a field: dotted.path=value."),
+    set_: list[str] = typer.Option([], "--set", help="Override a field: dotted.path=value."),
 ) -> None:
     """Check a scenario file; exit 2 with a one-line error if it is bad."""
     try:
@@ -148,7 +148,7 @@ def reproduce(
     trials: int = typer.Option(10_000, "--trials", "-n", min=2, help="Trials per cell."),
     gains: str = typer.Option("1", "--gains", help="Comma-separated gains K (1/rad)."),
     seed: int = typer.Option(1, "--seed", min=0),
-    workers: Optional[int] = typer.Option(None, "--workers", "-w", min=1),
+    workers: int | None = typer.Option(None, "--workers", "-w", min=1),
     quiet: bool = typer.Option(False, "--quiet", "-q"),
 ) -> None:
     """Reproduce the reference study's K = 1 tables; write thesis_tables.csv and report.md."""

@@ -16,9 +16,10 @@ random numbers.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from concurrent.futures import Executor, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, replace
-from typing import Callable, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -193,7 +194,7 @@ class Streams:
     measurement: np.random.Generator
 
     @classmethod
-    def for_block(cls, seed: int, block: int, *prefix: int) -> "Streams":
+    def for_block(cls, seed: int, block: int, *prefix: int) -> Streams:
         return cls(
             process=stream(seed, block, C.STREAM_PROCESS, *prefix),
             measurement=stream(seed, block, C.STREAM_MEASUREMENT, *prefix),

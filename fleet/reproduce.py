@@ -17,10 +17,10 @@ from __future__ import annotations
 import csv
 import io
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -116,7 +116,7 @@ def published_table(model: str) -> dict[tuple[float, float], float]:
     widths = [float(h.split("_")[-1]) for h in header[1:]]
     out = {}
     for r in body:
-        for w, v in zip(widths, r[1:]):
+        for w, v in zip(widths, r[1:], strict=True):
             out[(float(r[0]), w)] = float(v)
     return out
 

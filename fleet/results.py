@@ -52,7 +52,7 @@ class Results:
         return self.state.trials
 
     @property
-    def landings(self) -> "pd.DataFrame":
+    def landings(self) -> pd.DataFrame:
         """One row per (trial, vehicle); columns as in ``LANDING_COLUMNS``."""
         if self._landings is None:
             import pandas as pd

@@ -53,7 +53,7 @@ class FleetState:
     impact_speed_mps: np.ndarray
 
     @classmethod
-    def initial(cls, trials: int, vehicles: int, first_fix_s: float) -> "FleetState":
+    def initial(cls, trials: int, vehicles: int, first_fix_s: float) -> FleetState:
         """All vehicles at the surface above their targets, at rest."""
         n, v = trials, vehicles
         nan = np.full((n, v), np.nan)
@@ -74,7 +74,7 @@ class FleetState:
             impact_speed_mps=nan.copy(),
         )
 
-    def copy(self) -> "FleetState":
+    def copy(self) -> FleetState:
         return replace(
             self,
             **{

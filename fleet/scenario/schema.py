@@ -139,7 +139,7 @@ class GroupConfig(_Strict):
     control: ControlConfig = Field(default_factory=ControlConfig, description="Guidance.")
 
     @model_validator(mode="after")
-    def _check_model(self) -> "GroupConfig":
+    def _check_model(self) -> GroupConfig:
         if self.model == "passive" and self.control.law != "none":
             raise ValueError("a passive lander has no control: control.law must be 'none'")
         if self.model == "extended":

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from pydantic import ValidationError
 from typer.testing import CliRunner
 
 import fleet
@@ -114,7 +115,7 @@ def test_python_api(basic_path):
 
 def test_scenario_is_frozen(basic_path):
     sc = fleet.load_scenario(basic_path)
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError, match="frozen"):
         sc.trials = 5
 
 
