@@ -177,6 +177,38 @@ def reproduce(
         typer.echo(f"wrote {out / 'thesis_tables.csv'} and {out / 'report.md'}")
 
 
+@app.command()
+def sweep(
+    sweep_file: Path = typer.Argument(..., help="Sweep YAML file."),
+    out: Path = typer.Option(Path("fleet-sweep"), "--out", "-o", help="Output directory."),
+    workers: int | None = typer.Option(None, "--workers", "-w", min=1, help="Worker processes (default: all cores)."),
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler: tcp://HOST:PORT, or local-dask for a local cluster."
+    ),
+    set_: list[str] = typer.Option([], "--set", help="Override a sweep field: dotted.path=value."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
+) -> None:
+    """Run every cell of a sweep (resumable); write DIR/results.parquet."""
+    import os
+
+    from fleet.sweep import build_cells, load_sweep, run_sweep
+
+    try:
+        sw = load_sweep(sweep_file, overrides=set_)
+        build_cells(sw, sweep_file)  # validate every cell before running any
+    except InputError as err:
+        _fail(err)
+    workers = workers or os.cpu_count() or 1
+    start = time.perf_counter()
+    try:
+        with _progress(f"{sw.name} (cells)", quiet) as update:
+            path = run_sweep(sw, sweep_file, out, workers=workers, scheduler=scheduler, progress=update)
+    except InputError as err:
+        _fail(err)
+    if not quiet:
+        typer.echo(f"wrote {path} ({time.perf_counter() - start:.1f} s)")
+
+
 def main() -> None:
     app()
 

@@ -8,7 +8,8 @@ import fleet
 from fleet.reproduce import thesis_scenario
 from tests.conftest import SCENARIOS
 
-ALL = sorted(SCENARIOS.rglob("*.yaml"))
+ALL = sorted(p for p in SCENARIOS.rglob("*.yaml") if "sweeps" not in p.parts)
+SWEEPS = sorted((SCENARIOS / "sweeps").glob("*.yaml"))
 
 
 def test_there_are_scenarios():
@@ -34,3 +35,13 @@ def test_thesis_files_match_the_study_setting(model):
 def test_default_scenario_is_valid():
     sc = fleet.load_scenario(fleet.default_scenario_path())
     assert sc.vehicles_per_trial == 1
+
+
+@pytest.mark.parametrize("path", SWEEPS, ids=[p.name for p in SWEEPS])
+def test_sweep_file_builds_every_cell(path):
+    from fleet.sweep import build_cells, load_sweep
+
+    sw = load_sweep(path)
+    cells = build_cells(sw, path)
+    assert len(cells) == len(sw.cells()) >= 400
+    assert len({c.key for c in cells}) == len(cells)

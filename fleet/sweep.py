@@ -1,0 +1,200 @@
+"""Sweeps: grids of runs, deterministic and resumable, on a local pool or Dask.
+
+Each cell is a scenario (the base plus the cell's overrides) run for the
+sweep's trials. Its random streams are keyed by (sweep seed, cell id, block,
+subsystem), where the cell id is a stable 64-bit number derived from the
+cell's swept values, so a cell draws the same numbers whatever else the
+sweep holds, whichever worker or backend runs it. A finished cell is written
+atomically to ``DIR/cells/<key>.json``, where the key hashes everything that
+determines its result (scenario, trials, seed, cell id); a rerun skips cells
+whose file exists, so a sweep killed at any point resumes, and editing the
+sweep file recomputes only the cells it changes.
+
+Backends share one code path, the ``concurrent.futures.Executor`` interface:
+a local ``ProcessPoolExecutor`` by default, or Dask distributed's
+``client.get_executor()`` (``--scheduler tcp://HOST:PORT`` or ``local-dask``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Callable
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from fleet.scenario import Scenario, validate_data
+from fleet.scenario.sweep_schema import Sweep
+from fleet.scenario.yamlio import InputError, apply_overrides, read_yaml
+
+#: Bump when a change to the engine alters results, so caches are not reused.
+RESULTS_CONTRACT = 1
+
+
+@dataclass(frozen=True)
+class Cell:
+    index: int
+    values: dict[str, Any]
+    scenario: Scenario
+    cell_id: int
+    key: str
+
+
+def load_sweep(path: str | Path, overrides: list[str] | dict[str, Any] | None = None) -> Sweep:
+    """Read, override and validate a sweep file (``--set trials=20`` etc.)."""
+    source = str(path)
+    data, lines = read_yaml(path)
+    data, touched = apply_overrides(data, overrides, source)
+    return validate_data(Sweep, data, source, lines, touched)
+
+
+def cell_id(values: dict[str, Any]) -> int:
+    """Stable 64-bit id of a cell from its swept values (part of its stream key)."""
+    text = json.dumps(values, sort_keys=True, default=float)
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "big")
+
+
+def build_cells(sweep: Sweep, sweep_path: str | Path) -> list[Cell]:
+    """Every cell's validated scenario. Errors name the base file and the cell."""
+    base_path = (Path(sweep_path).parent / sweep.base).resolve()
+    base_data, base_lines = read_yaml(base_path)
+    base_data, _ = apply_overrides(base_data, dict(sweep.set), str(base_path))
+    cells = []
+    for i, values in enumerate(sweep.cells()):
+        data, touched = apply_overrides(base_data, values, str(base_path))
+        data["trials"] = sweep.trials
+        data["seed"] = sweep.seed
+        try:
+            sc = validate_data(Scenario, data, str(base_path), base_lines, touched)
+        except InputError as err:
+            raise InputError(
+                str(sweep_path), None, err.field, f"{err.message} in cell {i} {values}"
+            ) from None
+        cid = cell_id(values)
+        blob = json.dumps(
+            {"scenario": sc.model_dump(mode="json"), "cell_id": cid, "contract": RESULTS_CONTRACT},
+            sort_keys=True,
+        )
+        cells.append(Cell(i, values, sc, cid, hashlib.sha256(blob.encode()).hexdigest()[:24]))
+    return cells
+
+
+def _run_chunk(items: list[tuple[str, dict, int]]) -> list[tuple[str, dict]]:
+    """Worker entry point: run cells given as (key, scenario data, cell id)."""
+    from fleet import engine
+    from fleet.results import Results
+
+    out = []
+    for key, data, cid in items:
+        sc = Scenario.model_validate(data)
+        params, state = engine.run(sc, workers=1, stream_prefix=(cid,))
+        out.append((key, Results(sc, params, state, sc.seed).summary))
+    return out
+
+
+@contextmanager
+def executor_for(scheduler: str | None, workers: int):
+    """A concurrent.futures Executor: process pool, or Dask (local or remote)."""
+    if scheduler is None:
+        if workers <= 1:
+            yield None
+            return
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            yield pool
+        return
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise InputError(
+            "--scheduler", None, "scheduler", "Dask is not installed: pip install 'fleet[cluster]'"
+        ) from None
+    if scheduler == "local-dask":
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+        client = Client(cluster)
+    else:
+        cluster = None
+        client = Client(scheduler, timeout="20s")
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_sweep(
+    sweep: Sweep,
+    sweep_path: str | Path,
+    out_dir: str | Path,
+    workers: int = 1,
+    scheduler: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    executor: Executor | None = None,
+) -> Path:
+    """Run (or resume) every cell; write ``out_dir/results.parquet``; return its path."""
+    out = Path(out_dir)
+    cell_dir = out / "cells"
+    cell_dir.mkdir(parents=True, exist_ok=True)
+    cells = build_cells(sweep, sweep_path)
+    pending = [c for c in cells if not (cell_dir / f"{c.key}.json").exists()]
+    done = len(cells) - len(pending)
+    if progress is not None:
+        progress(done, len(cells))
+
+    def save(key: str, summary: dict) -> None:
+        nonlocal done
+        from fleet.results import write_json
+
+        write_json(cell_dir / f"{key}.json", summary)
+        done += 1
+        if progress is not None:
+            progress(done, len(cells))
+
+    items = [(c.key, c.scenario.model_dump(mode="json"), c.cell_id) for c in pending]
+    if pending:
+        with (_given(executor) if executor else executor_for(scheduler, workers)) as pool:
+            if pool is None:
+                for item in items:
+                    for key, summary in _run_chunk([item]):
+                        save(key, summary)
+            else:
+                size = max(1, min(32, len(items) // (max(workers, 1) * 8)))
+                chunks = [items[i : i + size] for i in range(0, len(items), size)]
+                futures = [pool.submit(_run_chunk, ch) for ch in chunks]
+                for fut in as_completed(futures):
+                    for key, summary in fut.result():
+                        save(key, summary)
+    return _write_table(sweep, cells, cell_dir, out / "results.parquet")
+
+
+@contextmanager
+def _given(executor: Executor):
+    yield executor
+
+
+def _write_table(sweep: Sweep, cells: list[Cell], cell_dir: Path, path: Path) -> Path:
+    import pandas as pd
+
+    rows = []
+    for c in cells:
+        summary = json.loads((cell_dir / f"{c.key}.json").read_text())
+        row: dict[str, Any] = {"cell": c.index, "cell_id": str(c.cell_id), **c.values}
+        for k, v in summary.items():
+            if isinstance(v, list) and len(v) == 2:
+                stem = k[:-2] if k.endswith("_m") else k
+                row[f"{stem}_low_m"], row[f"{stem}_high_m"] = v
+            else:
+                row[k] = v
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    frame.attrs["sweep"] = sweep.name
+    tmp = path.with_suffix(".parquet.tmp")
+    frame.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+    return path
