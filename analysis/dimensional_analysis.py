@@ -26,6 +26,7 @@ import numpy as np
 
 from fleet import engine
 from fleet.reproduce import thesis_scenario
+from fleet.scoring import pooled_axis_sigma
 
 ROOT = Path(__file__).resolve().parents[1]
 DEPTHS_M = (1000.0, 2000.0, 4000.0, 8000.0)
@@ -35,9 +36,8 @@ def sigma_over_d(depth_m: float, sigma_alpha: float, sigma_w: float, trials: int
     sc = thesis_scenario("basic", 2.0, sigma_alpha, sigma_w, trials, 5)
     sc = sc.model_copy(update={"ocean": sc.ocean.model_copy(update={"depth_m": depth_m})})
     _, state = engine.run(sc, workers=2)
-    e = state.pos_m.ravel()
-    s = float(np.std(e, ddof=1))
-    return s / depth_m, s / depth_m / math.sqrt(2 * (e.size - 1))  # value, standard error
+    s, n = pooled_axis_sigma(state.pos_m[..., 0], state.pos_m[..., 1])
+    return s / depth_m, s / depth_m / math.sqrt(2 * (n - 1))  # value, standard error
 
 
 def main() -> None:

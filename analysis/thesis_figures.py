@@ -3,7 +3,7 @@
 Runs (or resumes) the sweeps in ``scenarios/sweeps/`` and draws
 log10(sigma_E / D) over log10(sigma_w / zdot) and sigma_alpha, one panel per
 gain K, one figure per dive rate. sigma_E is the per-axis landing-error
-standard deviation, pooled over x and y: sqrt((sigma_x^2 + sigma_y^2) / 2).
+standard deviation pooled over x and y (``sigma_e_m`` of summary.json).
 
     python analysis/thesis_figures.py [--out analysis/figures] [--work DIR] [--workers W] [--trials N]
 
@@ -49,8 +49,7 @@ def contour_figure(df, zdot: float, depth_m: float, title: str, path: Path) -> N
     import matplotlib.pyplot as plt
 
     gains = sorted(df["fleet.glider.control.gain"].unique())
-    sigma_e = np.sqrt((df["sigma_x_m"] ** 2 + df["sigma_y_m"] ** 2) / 2.0)
-    df = df.assign(z=np.log10(sigma_e / depth_m))
+    df = df.assign(z=np.log10(df["sigma_e_m"] / depth_m))
     levels = np.linspace(np.floor(df["z"].min() * 4) / 4, np.ceil(df["z"].max() * 4) / 4, 17)
     fig, axes = plt.subplots(2, 2, figsize=(10, 8), sharex=True, sharey=True, constrained_layout=True)
     for ax, k in zip(axes.ravel(), gains, strict=False):

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from concurrent.futures import Executor, ThreadPoolExecutor, as_completed
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
@@ -233,7 +233,6 @@ def run(
     seed: int | None = None,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
-    executor: Executor | None = None,
     stream_prefix: tuple[int, ...] = (),
 ) -> tuple[Params, FleetState]:
     """Run all trials in fixed blocks, on ``workers`` threads (numba releases the GIL).
@@ -256,8 +255,8 @@ def run(
         return b, rollout(params, count, Streams.for_block(seed, b, *stream_prefix))
 
     done = 0
-    own = executor is None and (workers or 1) > 1 and len(plan) > 1
-    pool = ThreadPoolExecutor(max_workers=workers) if own else executor
+    own = (workers or 1) > 1 and len(plan) > 1
+    pool = ThreadPoolExecutor(max_workers=workers) if own else None
     try:
         if pool is None:
             outcomes = (one(item) for item in plan)

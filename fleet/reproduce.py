@@ -22,12 +22,10 @@ from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
 
-import numpy as np
-
 from fleet import constants as C
 from fleet import engine
 from fleet.scenario import Scenario, validate_data
-from fleet.scoring import sample_sigma_band, sigma_ci
+from fleet.scoring import pooled_axis_sigma, sample_sigma_band, sigma_ci
 from fleet.state import LANDED
 
 SIGMA_ALPHA_DEG = (0.0, 0.4, 0.8, 1.2, 1.6)
@@ -143,9 +141,8 @@ def run_cell(cell: Cell, trials: int, seed: int, workers: int | None) -> dict:
     sc = thesis_scenario(cell.model, cell.gain, cell.sigma_alpha_deg, cell.sigma_w_mps, trials, seed)
     _, state = engine.run(sc, workers=workers)
     landed = state.status == LANDED
-    errors = state.pos_m[landed].ravel()  # x and y pooled
-    n = errors.size
-    sigma = float(np.std(errors, ddof=1))
+    err = state.pos_m[landed]
+    sigma, n = pooled_axis_sigma(err[:, 0], err[:, 1])
     lo, hi = sigma_ci(sigma, n)
     row = {
         "model": cell.model,

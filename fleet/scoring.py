@@ -50,6 +50,16 @@ def _std(x: np.ndarray) -> float:
     return float(np.std(x, ddof=1)) if x.size >= 2 else math.nan
 
 
+def pooled_axis_sigma(error_x: np.ndarray, error_y: np.ndarray) -> tuple[float, int]:
+    """Per-axis landing-error sigma with both axes pooled: (sigma, samples).
+
+    The two horizontal axes follow the same law independently, so their errors
+    are one sample of 2n draws of the study's 1-D sigma_E (ddof = 1).
+    """
+    pooled = np.concatenate([np.ravel(error_x), np.ravel(error_y)])
+    return _std(pooled), int(pooled.size)
+
+
 def placement_summary(
     error_x: np.ndarray, error_y: np.ndarray, tolerance_m: float, total: int | None = None
 ) -> dict[str, float | list[float]]:
@@ -62,7 +72,10 @@ def placement_summary(
     n = int(error_x.size)
     total = n if total is None else int(total)
     sx, sy = _std(error_x), _std(error_y)
+    se, n_e = pooled_axis_sigma(error_x, error_y)
     return {
+        "sigma_e_m": se,
+        "sigma_e_ci95_m": list(sigma_ci(se, n_e)),
         "sigma_x_m": sx,
         "sigma_y_m": sy,
         "sigma_x_ci95_m": list(sigma_ci(sx, n)),

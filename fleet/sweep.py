@@ -21,7 +21,7 @@ import hashlib
 import json
 import os
 from collections.abc import Callable
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,7 +32,7 @@ from fleet.scenario.sweep_schema import Sweep
 from fleet.scenario.yamlio import InputError, apply_overrides, read_yaml
 
 #: Bump when a change to the engine alters results, so caches are not reused.
-RESULTS_CONTRACT = 1
+RESULTS_CONTRACT = 2
 
 
 @dataclass(frozen=True)
@@ -135,7 +135,6 @@ def run_sweep(
     workers: int = 1,
     scheduler: str | None = None,
     progress: Callable[[int, int], None] | None = None,
-    executor: Executor | None = None,
 ) -> Path:
     """Run (or resume) every cell; write ``out_dir/results.parquet``; return its path."""
     out = Path(out_dir)
@@ -158,7 +157,7 @@ def run_sweep(
 
     items = [(c.key, c.scenario.model_dump(mode="json"), c.cell_id) for c in pending]
     if pending:
-        with (_given(executor) if executor else executor_for(scheduler, workers)) as pool:
+        with executor_for(scheduler, workers) as pool:
             if pool is None:
                 for item in items:
                     for key, summary in _run_chunk([item]):
@@ -171,11 +170,6 @@ def run_sweep(
                     for key, summary in fut.result():
                         save(key, summary)
     return _write_table(sweep, cells, cell_dir, out / "results.parquet")
-
-
-@contextmanager
-def _given(executor: Executor):
-    yield executor
 
 
 def _write_table(sweep: Sweep, cells: list[Cell], cell_dir: Path, path: Path) -> Path:

@@ -38,6 +38,8 @@ def test_run_writes_summary_and_landings(basic_path, tmp_path):
     assert s["sigma_x_m"] == pytest.approx(df["error_x_m"].std(ddof=1), rel=1e-12)
     assert s["radial_rms_m"] == pytest.approx(np.sqrt((df["error_m"] ** 2).mean()), rel=1e-12)
     assert s["p_within_tolerance"] == pytest.approx((df["error_m"] <= 5.0).mean())
+    pooled = pd.concat([df["error_x_m"], df["error_y_m"]])
+    assert s["sigma_e_m"] == pytest.approx(pooled.std(ddof=1), rel=1e-12)
     lo, hi = s["sigma_x_ci95_m"]
     assert lo < s["sigma_x_m"] < hi
     assert s["mean_descent_time_s"] == pytest.approx(4000.0)

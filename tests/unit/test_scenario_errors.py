@@ -65,11 +65,9 @@ def _check(result, path, line, field, words):
     out = result.stderr.strip()
     assert "\n" not in out and "Traceback" not in out, out
     m = LINE.match(out)
-    if line is None:  # the alias bomb's line depends on where expansion overflows
-        m = re.match(r"^(?P<file>[^:]+):(?P<line>\d+): (?P<field>[^:]+): (?P<msg>.+)$", out)
     assert m, out
     assert m["file"] == str(path)
-    if line is not None:
+    if line is not None:  # the alias bomb's line depends on where expansion overflows
         assert int(m["line"]) == line, out
     assert m["field"] == field, out
     assert words.lower() in m["msg"].lower(), out
