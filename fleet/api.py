@@ -22,12 +22,28 @@ def simulate(
     seed: int | None = None,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    log_trials: list[int] | None = None,
 ) -> Results:
     """Run a scenario's Monte Carlo trials; return :class:`Results`.
 
     ``trials`` and ``seed`` default to the scenario's. ``workers`` threads share
     the fixed blocks of trials; the result is bit-identical for any value.
+    ``log_trials`` lists trials to record step by step (``Results.trajectories``
+    and ``Results.events``, for MCAP logs and plots); they are the same trials,
+    bit for bit, as in the run.
     """
     seed = scenario.seed if seed is None else int(seed)
-    params, state = engine.run(scenario, trials=trials, seed=seed, workers=workers, progress=progress)
-    return Results(scenario=scenario, params=params, state=state, seed=seed)
+    recorder = None
+    if log_trials:
+        from fleet.io.record import Recorder
+
+        layout = engine.build_params(scenario)
+        recorder = Recorder(layout.group_names, layout.group_index)
+    params, state = engine.run(
+        scenario, trials=trials, seed=seed, workers=workers, progress=progress,
+        sink=recorder, log_trials=log_trials,
+    )  # fmt: skip
+    res = Results(scenario=scenario, params=params, state=state, seed=seed)
+    if recorder is not None:
+        res.trajectories, res.events = recorder.frames()
+    return res

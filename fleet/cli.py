@@ -87,6 +87,11 @@ def run(
     out: Path = typer.Option(Path("fleet-out"), "--out", "-o", help="Output directory."),
     workers: int | None = typer.Option(None, "--workers", "-w", min=1, help="Threads (default: all cores)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
+    mcap: bool = typer.Option(False, "--mcap", help="Write DIR/run.mcap of the logged trials (Foxglove)."),
+    log_trials: str | None = typer.Option(
+        None, "--log-trials", help="Trials to log, e.g. 0,3,7 (default: 0; with --plots: the first 5)."
+    ),
+    plots: bool = typer.Option(False, "--plots", help="Write PNG plots to DIR/plots/."),
 ) -> None:
     """Run a scenario's Monte Carlo trials; write summary.json and landings.parquet."""
     import os
@@ -95,16 +100,41 @@ def run(
 
     try:
         sc = _load(scenario, set_)
+        logged = _log_list(log_trials, trials or sc.trials, mcap, plots)
     except InputError as err:
         _fail(err)
     workers = workers or os.cpu_count() or 1
     start = time.perf_counter()
     with _progress(f"{sc.name}", quiet) as update:
-        res = simulate(sc, trials=trials, seed=seed, workers=workers, progress=update)
+        res = simulate(sc, trials=trials, seed=seed, workers=workers, progress=update, log_trials=logged)
     elapsed = time.perf_counter() - start
     paths = res.write(out)
+    if mcap:
+        from fleet.io.mcap_log import write_mcap
+
+        paths["mcap"] = Path(out) / "run.mcap"
+        write_mcap(paths["mcap"], sc, res.trajectories, res.events)
+    if plots:
+        from fleet.io.plots import plot_run
+
+        paths["plots"] = plot_run(out)
     if not quiet:
         _print_summary(res.summary, elapsed, paths)
+
+
+def _log_list(text: str | None, trials: int, mcap: bool, plots: bool) -> list[int] | None:
+    """Parse --log-trials; None when nothing is to be logged."""
+    if text is None:
+        if not (mcap or plots):
+            return None
+        return list(range(min(trials, 5 if plots else 1)))
+    try:
+        out = sorted({int(p) for p in text.split(",") if p.strip()})
+    except ValueError:
+        out = []
+    if not out or out[0] < 0 or out[-1] >= trials:
+        raise InputError("--log-trials", None, "log_trials", f"expected trial numbers in 0..{trials - 1}, got {text!r}")
+    return out
 
 
 def _print_summary(s: dict, elapsed: float, paths: dict) -> None:
@@ -130,7 +160,21 @@ def _print_summary(s: dict, elapsed: float, paths: dict) -> None:
         t.add_row(k, v)
     con = Console()
     con.print(t)
-    con.print(f"wrote {paths['summary']} and {paths['landings']}")
+    files = [str(p) for k, p in paths.items() if k != "plots"] + [str(p) for p in paths.get("plots", [])]
+    con.print("wrote " + ", ".join(files))
+
+
+@app.command()
+def plot(run_dir: Path = typer.Argument(..., help="A directory written by fleet run.")) -> None:
+    """Write PNG plots of a run directory to DIR/plots/."""
+    from fleet.io.plots import plot_run
+
+    try:
+        paths = plot_run(run_dir)
+    except FileNotFoundError as err:
+        _fail(InputError(str(run_dir), None, "(run)", str(err).split(": ", 1)[-1]))
+    for p in paths:
+        typer.echo(f"wrote {p}")
 
 
 @app.command()

@@ -19,7 +19,7 @@ import math
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, replace
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numba import njit
@@ -217,12 +217,47 @@ def step(state: FleetState, params: Params, streams: Streams) -> tuple[FleetStat
     return replace(new, step=state.step + 1), {"landed": landed}
 
 
-def rollout(params: Params, trials: int, streams: Streams) -> FleetState:
-    """Run one block of trials from the drop to the last landing (or the time limit)."""
+class Sink(Protocol):
+    """Receives snapshots of chosen trials as a rollout goes (logs, plots).
+
+    ``snapshot(time_s, trials, state)``: ``trials`` are the global trial
+    numbers of the rows of ``state`` (a copy the sink may keep), taken at the
+    start (time 0) and after every step.
+    """
+
+    def snapshot(self, time_s: float, trials: np.ndarray, state: FleetState) -> None: ...
+
+
+def rollout(
+    params: Params,
+    trials: int,
+    streams: Streams,
+    sink: Sink | None = None,
+    rows: np.ndarray | None = None,
+    first_trial: int = 0,
+) -> FleetState:
+    """Run one block of trials from the drop to the last landing (or the time limit).
+
+    Without a sink the whole rollout runs in compiled code. With one, the same
+    kernel is stepped from Python and the sink sees the trials ``rows`` of the
+    block (numbered ``first_trial + rows``) after every step; the draws, and so
+    the results, are the same either way.
+    """
     state = initial_state(params, trials)
-    k = _rollout_kernel(
-        0, params.max_steps, *_kernel_args(params, state), streams.process, streams.measurement
-    )
+    args = (*_kernel_args(params, state), streams.process, streams.measurement)
+    if sink is None:
+        k = _rollout_kernel(0, params.max_steps, *args)
+    else:
+        rows = np.asarray(rows, dtype=np.int64)
+        ids = first_trial + rows
+        sink.snapshot(0.0, ids, state.take(rows))
+        k = 0
+        while k < params.max_steps:
+            falling = _step_kernel(k, *args)
+            k += 1
+            sink.snapshot(k * params.dt_s, ids, state.take(rows))
+            if falling == 0:
+                break
     state.status[state.status == FALLING] = TIMED_OUT
     return replace(state, step=int(k))
 
@@ -234,6 +269,8 @@ def run(
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     stream_prefix: tuple[int, ...] = (),
+    sink: Sink | None = None,
+    log_trials: list[int] | None = None,
 ) -> tuple[Params, FleetState]:
     """Run all trials in fixed blocks, on ``workers`` threads (numba releases the GIL).
 
@@ -241,6 +278,8 @@ def run(
     result does not depend on ``workers``: each block draws from its own
     streams, addressed by (seed, *stream_prefix, block, subsystem).
     ``progress(done_trials, total_trials)`` is called as blocks finish.
+    With a ``sink``, the blocks holding ``log_trials`` are stepped from Python
+    and the sink sees those trials after every step (same draws, same results).
     """
     trials = scenario.trials if trials is None else int(trials)
     seed = scenario.seed if seed is None else int(seed)
@@ -249,10 +288,17 @@ def run(
     params = build_params(scenario)
     plan = blocks(trials)
     results: list[FleetState | None] = [None] * len(plan)
+    logged = sorted({int(t) for t in log_trials or ()}) if sink is not None else []
+    if logged and (logged[0] < 0 or logged[-1] >= trials):
+        raise ValueError(f"trials to log must lie in 0..{trials - 1}, got {log_trials}")
 
     def one(item: tuple[int, int, int]) -> tuple[int, FleetState]:
-        b, _, count = item
-        return b, rollout(params, count, Streams.for_block(seed, b, *stream_prefix))
+        b, start, count = item
+        streams = Streams.for_block(seed, b, *stream_prefix)
+        rows = np.array([t - start for t in logged if start <= t < start + count], dtype=np.int64)
+        if rows.size:
+            return b, rollout(params, count, streams, sink, rows, start)
+        return b, rollout(params, count, streams)
 
     done = 0
     own = (workers or 1) > 1 and len(plan) > 1

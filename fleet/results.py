@@ -44,6 +44,9 @@ class Results:
     params: Params
     state: FleetState
     seed: int
+    #: step-by-step frames of the logged trials (see fleet.io.record), or None
+    trajectories: Any = field(default=None, repr=False)
+    events: Any = field(default=None, repr=False)
     _landings: Any = field(default=None, repr=False)
     _summary: dict | None = field(default=None, repr=False)
 
@@ -119,13 +122,21 @@ class Results:
         return self._summary
 
     def write(self, out_dir: str | Path) -> dict[str, Path]:
-        """Write ``summary.json`` and ``landings.parquet`` atomically; return their paths."""
+        """Write ``summary.json``, ``landings.parquet`` and, for logged trials,
+        ``log_trajectories.parquet`` and ``log_events.parquet``, each atomically."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        paths = {"landings": out / "landings.parquet", "summary": out / "summary.json"}
-        tmp = paths["landings"].with_suffix(".parquet.tmp")
-        self.landings.to_parquet(tmp, index=False)
-        os.replace(tmp, paths["landings"])
+        paths = {"landings": out / "landings.parquet"}
+        frames = {"landings": self.landings}
+        if self.trajectories is not None:
+            paths["trajectories"] = out / "log_trajectories.parquet"
+            paths["events"] = out / "log_events.parquet"
+            frames.update(trajectories=self.trajectories, events=self.events)
+        for key, frame in frames.items():
+            tmp = paths[key].with_suffix(".parquet.tmp")
+            frame.to_parquet(tmp, index=False)
+            os.replace(tmp, paths[key])
+        paths["summary"] = out / "summary.json"
         write_json(paths["summary"], self.summary)
         return paths
 

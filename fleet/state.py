@@ -74,15 +74,22 @@ class FleetState:
             impact_speed_mps=nan.copy(),
         )
 
-    def copy(self) -> FleetState:
+    def _map_arrays(self, fn) -> FleetState:
         return replace(
             self,
             **{
-                f.name: getattr(self, f.name).copy()
+                f.name: fn(getattr(self, f.name))
                 for f in fields(self)
                 if isinstance(getattr(self, f.name), np.ndarray)
             },
         )
+
+    def copy(self) -> FleetState:
+        return self._map_arrays(np.copy)
+
+    def take(self, rows: np.ndarray) -> FleetState:
+        """A copy holding only the trials ``rows`` (indices along the batch axis)."""
+        return self._map_arrays(lambda a: a[rows])
 
     @property
     def trials(self) -> int:
