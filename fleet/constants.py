@@ -46,7 +46,10 @@ BLOCK_TRIALS = 1000
 
 #: Subsystem ids of the random streams (part of the stream key; never reuse).
 STREAM_PROCESS = 0  # ocean current and sway noise
-STREAM_MEASUREMENT = 1  # USBL bearing noise
+STREAM_MEASUREMENT = 1  # USBL bearing noise (thesis_hold)
+STREAM_SHIP = 2  # ship station-keeping wander
+STREAM_CHANNEL = 3  # USBL measurement, loss and outliers on the shared channel
+STREAM_CLOCK = 4  # vehicle clock offsets and drifts
 
 #: Default limit on simulated time, as a multiple of the slowest nominal
 #: descent time D / zdot, when the scenario gives none.

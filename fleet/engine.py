@@ -25,12 +25,30 @@ import numpy as np
 from numba import njit
 
 from fleet import constants as C
+from fleet.acoustics.channel import (
+    CC_DL,
+    CC_DL_S,
+    CC_SLOT,
+    CH_NEXT,
+    CH_TX0E,
+    CH_TX0S,
+    CH_TX1E,
+    CH_TX1S,
+    K_INFLIGHT,
+    N_CHF,
+    N_CHI,
+    N_FL,
+    channel_constants,
+    channel_step,
+)
+from fleet.acoustics.presets import clock_drift_ppm, resolve_usbl
 from fleet.acoustics.usbl import thesis_next_fix, true_angle
+from fleet.deployment import build_plan
 from fleet.guidance import LAW_CODES
 from fleet.guidance.control import command, filter_coefficient, low_pass, saturate
 from fleet.rng import blocks, stream
 from fleet.scenario.schema import Scenario
-from fleet.state import FALLING, LANDED, TIMED_OUT, FleetState
+from fleet.state import FALLING, LANDED, PENDING, TIMED_OUT, FleetState
 from fleet.vehicles import MODEL_CODES
 from fleet.vehicles.kinematic import dive_rate, step_to_bottom
 
@@ -44,6 +62,7 @@ class Params(NamedTuple):
     bearing_sigma_rad: float
     first_fix_s: float
     max_steps: int
+    timing: int  # TIMING_* code
     model: np.ndarray  # (v,) int64 motion-model code
     law: np.ndarray  # (v,) int64 control-law code
     nominal_dive_mps: np.ndarray  # (v,) float
@@ -53,10 +72,22 @@ class Params(NamedTuple):
     noise_mps: np.ndarray  # (v,) float, combined current + sway strength
     group_index: np.ndarray  # (v,) int64, index into group_names
     group_names: tuple[str, ...]
+    target_m: np.ndarray  # (v, 2)
+    release_m: np.ndarray  # (v, 2)
+    drop_s: np.ndarray  # (v,)
+    track_m: np.ndarray  # (w, 2) ship waypoints
+    track_s: np.ndarray  # (w,) times at the waypoints
+    ship: np.ndarray  # (3,) wander sigma (m), wander tau (s), unused
+    clock: np.ndarray  # (3,) drift (1/s, fraction), random sign (0/1), sync offset sigma (s)
+    cc: np.ndarray  # channel constants (fleet.acoustics.channel.CC_*)
+
+
+TIMING_THESIS, TIMING_TWO_WAY, TIMING_ONE_WAY = 0, 1, 2
+TIMING_CODES = {"thesis_hold": TIMING_THESIS, "two_way": TIMING_TWO_WAY, "one_way": TIMING_ONE_WAY}
 
 
 def build_params(scenario: Scenario) -> Params:
-    """Flatten a scenario's groups into per-vehicle arrays."""
+    """Flatten a scenario's groups into per-vehicle arrays; add the drop plan and channel."""
     dt = scenario.time.dt_s
     cols: dict[str, list] = {k: [] for k in ("model", "law", "zdot", "gain", "kf", "vmax", "noise", "group")}
     sigma_w = scenario.ocean.current.sigma_mps
@@ -71,13 +102,21 @@ def build_params(scenario: Scenario) -> Params:
             cols["vmax"].append(math.inf if vmax is None else vmax)
             cols["noise"].append(math.hypot(sigma_w, group.sway_sigma_mps))
             cols["group"].append(gi)
+    nav = scenario.navigation
+    usbl = resolve_usbl(nav)
+    plan = build_plan(scenario)
+    reach = float(np.max(np.hypot(*(plan.release_m - plan.track_m[0]).T))) + scenario.ocean.depth_m
+    far = usbl.max_range_m if math.isfinite(usbl.max_range_m) else 1.5 * reach
+    timeout = nav.timeout_s or 2 * far / scenario.ocean.sound_speed_mps + nav.turnaround_s + nav.pulse_s
+    clock = nav.clock
     return Params(
         dt_s=dt,
         bottom_m=scenario.ocean.depth_m,
         sound_speed_mps=scenario.ocean.sound_speed_mps,
-        bearing_sigma_rad=math.radians(scenario.navigation.bearing_sigma_deg),
-        first_fix_s=scenario.navigation.first_fix_s,
+        bearing_sigma_rad=usbl.bearing_sigma_rad,
+        first_fix_s=nav.first_fix_s,
         max_steps=scenario.max_steps,
+        timing=TIMING_CODES[nav.timing],
         model=np.asarray(cols["model"], dtype=np.int64),
         law=np.asarray(cols["law"], dtype=np.int64),
         nominal_dive_mps=np.asarray(cols["zdot"], dtype=np.float64),
@@ -87,43 +126,143 @@ def build_params(scenario: Scenario) -> Params:
         noise_mps=np.asarray(cols["noise"], dtype=np.float64),
         group_index=np.asarray(cols["group"], dtype=np.int64),
         group_names=tuple(scenario.fleet),
+        target_m=plan.target_m,
+        release_m=plan.release_m,
+        drop_s=plan.drop_s,
+        track_m=plan.track_m,
+        track_s=plan.track_s,
+        ship=np.array([scenario.ship.wander_sigma_m, scenario.ship.wander_tau_s, 0.0]),
+        clock=np.array([
+            clock_drift_ppm(clock) * 1e-6,
+            1.0 if clock.drift_sign == "random" else 0.0,
+            clock.sync_offset_sigma_s,
+        ]),  # fmt: skip
+        cc=channel_constants(scenario, usbl, timeout),
     )
+
+
+@njit(inline="always", cache=True)
+def _track_at(track_m, track_s, t, axis):
+    """The ship track's position at time t (holds at the ends)."""
+    w = track_s.shape[0]
+    if w == 1 or t <= track_s[0]:
+        return track_m[0, axis]
+    for s in range(1, w):
+        if t <= track_s[s]:
+            f = (t - track_s[s - 1]) / (track_s[s] - track_s[s - 1])
+            return track_m[s - 1, axis] + f * (track_m[s, axis] - track_m[s - 1, axis])
+    return track_m[w - 1, axis]
+
+
+@njit(inline="always", cache=True)
+def _age_integral(since, until, valid):
+    """Integral of a held fix's age (t - valid) from ``since`` to ``until`` (s^2)."""
+    a0 = since - valid
+    a1 = until - valid
+    return 0.5 * (a1 * a1 - a0 * a0)
 
 
 @njit(nogil=True, cache=True)
 def _step_kernel(
-    k, dt, bottom, c, sa, model, law, zdot0, gain, kf, vmax, noise,
-    pos, depth, meas, filt, vel, dive, next_fix, fixes, first_fix, last_fix,
-    status, landing_time, impact_speed, g_process, g_meas,
+    k, dt, bottom, c, sa, timing, model, law, zdot0, gain, kf, vmax, noise, target, drop,
+    track_m, track_s, ship_p, cc,
+    pos, depth, prev_pos, prev_depth, meas, filt, vel, dive, next_fix, fix_off, fix_valid,
+    pend_s, pend, awaiting, fixes, first_fix, last_fix, max_gap, age_sum, held, lat_sum,
+    lat_n, lost, collided, clock_off, clock_drift, slot_next, fl, fl_stage, fl_col, fl_count,
+    fl_head, status, landing_time, impact_speed, ship, prev_ship, wander,
+    ch_f, ch_i, g_process, g_meas, g_ship, g_chan,
 ):  # fmt: skip
-    """Advance every falling vehicle by one step in place; return how many still fall."""
+    """Advance every vehicle by one step in place; return how many are not yet down."""
     t = k * dt
+    end_t = t + dt
     n, v = depth.shape
     sqdt = math.sqrt(dt)
-    falling = 0
+    # move_ship: along its track, with Ornstein-Uhlenbeck station-keeping wander
+    # (no draws when the ship holds station exactly: its stream is its own)
+    a = math.exp(-dt / ship_p[1])
+    b = ship_p[0] * math.sqrt(1.0 - a * a)
+    moving = b > 0.0 or track_s.shape[0] > 1
+    if moving:
+        for i in range(n):
+            for ax in range(2):
+                prev_ship[i, ax] = ship[i, ax]
+                if b > 0.0:
+                    wander[i, ax] = a * wander[i, ax] + b * g_ship.standard_normal()
+                ship[i, ax] = _track_at(track_m, track_s, end_t, ax) + wander[i, ax]
+    channel = timing != 0
+    not_down = 0
     for i in range(n):
         for j in range(v):
-            if status[i, j] != FALLING:
+            st = status[i, j]
+            if st == PENDING:
+                if drop[j] >= end_t:
+                    not_down += 1
+                    continue
+                status[i, j] = FALLING
+                start = max(t, drop[j])
+            elif st != FALLING:
+                if channel:
+                    prev_pos[i, j, 0] = pos[i, j, 0]
+                    prev_pos[i, j, 1] = pos[i, j, 1]
+                    prev_depth[i, j] = depth[i, j]
                 continue
+            else:
+                start = t
             d = depth[i, j]
             x = pos[i, j, 0]
             y = pos[i, j, 1]
-            mx = meas[i, j, 0]
-            my = meas[i, j, 1]
-            # deliver_fix: thesis sample-and-hold, true angle plus bearing noise
-            if t >= next_fix[i, j]:
-                mx = true_angle(x, d) + sa * g_meas.standard_normal()
-                my = true_angle(y, d) + sa * g_meas.standard_normal()
-                meas[i, j, 0] = mx
-                meas[i, j, 1] = my
-                next_fix[i, j] = thesis_next_fix(t, d, c)
-                if fixes[i, j] == 0:
-                    first_fix[i, j] = t
-                last_fix[i, j] = t
-                fixes[i, j] += 1
-            # estimate: low-pass filter on the held measurement
-            fx = low_pass(filt[i, j, 0], mx, kf[j])
-            fy = low_pass(filt[i, j, 1], my, kf[j])
+            if channel:
+                prev_pos[i, j, 0] = x
+                prev_pos[i, j, 1] = y
+                prev_depth[i, j] = d
+            # deliver_fix
+            got = False
+            valid = 0.0
+            arrived = start
+            if timing == 0:
+                # thesis sample-and-hold: the true angle from the ship, plus bearing noise
+                mx = meas[i, j, 0]
+                my = meas[i, j, 1]
+                if start >= next_fix[i, j]:
+                    mx = true_angle(x - prev_ship[i, 0], d) + sa * g_meas.standard_normal()
+                    my = true_angle(y - prev_ship[i, 1], d) + sa * g_meas.standard_normal()
+                    meas[i, j, 0] = mx
+                    meas[i, j, 1] = my
+                    next_fix[i, j] = thesis_next_fix(start, d, c)
+                    valid = start
+                    got = True
+                # the angle seen from above the target (the same angle when the ship is there)
+                ax_ = mx if prev_ship[i, 0] == target[j, 0] else true_angle(
+                    prev_ship[i, 0] - target[j, 0] + d * math.tan(mx), d)
+                ay_ = my if prev_ship[i, 1] == target[j, 1] else true_angle(
+                    prev_ship[i, 1] - target[j, 1] + d * math.tan(my), d)
+            else:
+                if pend_s[i, j] <= start:  # used from this step; counted at its arrival
+                    fix_off[i, j, 0] = pend[i, j, 0]
+                    fix_off[i, j, 1] = pend[i, j, 1]
+                    arrived = pend_s[i, j]
+                    pend_s[i, j] = math.inf
+                    valid = pend[i, j, 2]
+                    got = True
+                ax_ = ay_ = 0.0
+                if fixes[i, j] > 0:
+                    ax_ = true_angle(fix_off[i, j, 0], d)
+                    ay_ = true_angle(fix_off[i, j, 1], d)
+            if got:  # bookkeeping: count, gaps, the age of the fix being replaced
+                nf = fixes[i, j]
+                if nf == 0:
+                    first_fix[i, j] = arrived
+                else:
+                    last = last_fix[i, j]
+                    max_gap[i, j] = max(max_gap[i, j], arrived - last)
+                    age_sum[i, j] += _age_integral(last, arrived, fix_valid[i, j])
+                    held[i, j] += arrived - last
+                last_fix[i, j] = arrived
+                fix_valid[i, j] = valid
+                fixes[i, j] = nf + 1
+            # estimate: low-pass filter on the held angle
+            fx = low_pass(filt[i, j, 0], ax_, kf[j])
+            fy = low_pass(filt[i, j, 1], ay_, kf[j])
             filt[i, j, 0] = fx
             filt[i, j, 1] = fy
             # control: proportional on the angle, saturated, dive rate follows
@@ -133,7 +272,8 @@ def _step_kernel(
             )
             zdot = dive_rate(model[j], speed2, ref)
             # move_vehicles, stopping exactly at the bottom
-            h, touchdown = step_to_bottom(d, bottom, zdot, dt)
+            avail = end_t - start
+            h, touchdown = step_to_bottom(d, bottom, zdot, avail)
             s = noise[j] * (sqdt if h == dt else math.sqrt(h))
             x += vx * h + s * g_process.standard_normal()
             y += vy * h + s * g_process.standard_normal()
@@ -146,63 +286,143 @@ def _step_kernel(
                 # detect_landings
                 depth[i, j] = bottom
                 status[i, j] = LANDED
-                landing_time[i, j] = t + h
+                landing_time[i, j] = start + h
                 impact_speed[i, j] = math.sqrt(zdot * zdot + speed2)
+                if fixes[i, j] > 0:  # the last fix's age, held until touchdown
+                    age_sum[i, j] += _age_integral(last_fix[i, j], start + h, fix_valid[i, j])
+                    held[i, j] += start + h - last_fix[i, j]
             else:
                 depth[i, j] = d + zdot * h
-                falling += 1
-    return falling
+                not_down += 1
+    if channel:
+        # deliver_fixes: the shared channel's events inside this step
+        channel_step(
+            t, dt, cc, target, clock_off, clock_drift, prev_pos, pos, prev_depth, depth,
+            prev_ship, ship, status, fl, fl_stage, fl_col, fl_count, fl_head, ch_f, ch_i,
+            slot_next, pend_s, pend, awaiting, lost, collided, lat_sum, lat_n, g_chan,
+        )  # fmt: skip
+    return not_down
 
 
 @njit(nogil=True, cache=True)
-def _rollout_kernel(
-    k0, max_steps, dt, bottom, c, sa, model, law, zdot0, gain, kf, vmax, noise,
-    pos, depth, meas, filt, vel, dive, next_fix, fixes, first_fix, last_fix,
-    status, landing_time, impact_speed, g_process, g_meas,
-):  # fmt: skip
-    """Step from ``k0`` until no vehicle falls or ``max_steps``; return the step reached."""
+def _rollout_kernel(k0, max_steps, args):
+    """Step from ``k0`` until every vehicle is down or ``max_steps``; return the step reached."""
     k = k0
     while k < max_steps:
-        falling = _step_kernel(
-            k, dt, bottom, c, sa, model, law, zdot0, gain, kf, vmax, noise,
-            pos, depth, meas, filt, vel, dive, next_fix, fixes, first_fix, last_fix,
-            status, landing_time, impact_speed, g_process, g_meas,
-        )  # fmt: skip
+        falling = _step_kernel(k, *args)
         k += 1
         if falling == 0:
             break
     return k
 
 
-def _kernel_args(params: Params, state: FleetState) -> tuple:
+_STATE_ARGS = (
+    "pos_m", "depth_m", "prev_pos_m", "prev_depth_m", "meas_rad", "filt_rad", "vel_mps",
+    "dive_mps", "next_fix_s", "fix_off_m", "fix_valid_s", "pend_s", "pend", "awaiting", "fixes",
+    "first_fix_s", "last_fix_s", "max_gap_s", "age_sum_s", "held_s", "lat_sum_s", "lat_n", "lost",
+    "collided", "clock_off_s", "clock_drift", "slot_next_s", "fl", "fl_stage", "fl_col",
+    "fl_count", "fl_head", "status", "landing_time_s", "impact_speed_mps", "ship_m",
+    "prev_ship_m", "wander_m", "ch_f", "ch_i",
+)  # fmt: skip
+
+
+def _kernel_args(params: Params, state: FleetState, streams: Streams) -> tuple:
     p = params
-    s = state
     return (
-        p.dt_s, p.bottom_m, p.sound_speed_mps, p.bearing_sigma_rad,
+        p.dt_s, p.bottom_m, p.sound_speed_mps, p.bearing_sigma_rad, p.timing,
         p.model, p.law, p.nominal_dive_mps, p.gain, p.kf, p.vmax_mps, p.noise_mps,
-        s.pos_m, s.depth_m, s.meas_rad, s.filt_rad, s.vel_mps, s.dive_mps,
-        s.next_fix_s, s.fixes, s.first_fix_s, s.last_fix_s, s.status,
-        s.landing_time_s, s.impact_speed_mps,
+        p.target_m, p.drop_s, p.track_m, p.track_s, p.ship, p.cc,
+        *(getattr(state, name) for name in _STATE_ARGS),
+        streams.process, streams.measurement, streams.ship, streams.channel,
     )  # fmt: skip
 
 
 @dataclass
 class Streams:
-    """The random streams one block of trials draws from."""
+    """The random streams one block of trials draws from, one per noise source."""
 
     process: np.random.Generator
     measurement: np.random.Generator
+    ship: np.random.Generator
+    channel: np.random.Generator
+    clock: np.random.Generator
 
     @classmethod
     def for_block(cls, seed: int, block: int, *prefix: int) -> Streams:
         return cls(
             process=stream(seed, block, C.STREAM_PROCESS, *prefix),
             measurement=stream(seed, block, C.STREAM_MEASUREMENT, *prefix),
+            ship=stream(seed, block, C.STREAM_SHIP, *prefix),
+            channel=stream(seed, block, C.STREAM_CHANNEL, *prefix),
+            clock=stream(seed, block, C.STREAM_CLOCK, *prefix),
         )
 
 
-def initial_state(params: Params, trials: int) -> FleetState:
-    return FleetState.initial(trials, len(params.model), params.first_fix_s)
+def initial_state(params: Params, trials: int, streams: Streams) -> FleetState:
+    """Vehicles on deck at their release points; clocks and ship wander drawn."""
+    p = params
+    n, v = trials, len(p.model)
+    nan = np.full((n, v), np.nan)
+    zeros2 = np.zeros((n, v, 2))
+    release = np.broadcast_to(p.release_m, (n, v, 2)).copy()
+    g = streams.clock
+    drift_rate, random_sign, offset_sigma = p.clock
+    offsets = offset_sigma * g.standard_normal((n, v))
+    signs = g.standard_normal((n, v)) if random_sign else np.ones((n, v))
+    cc = p.cc
+    dl = cc[CC_DL_S] if cc[CC_DL] > 0 else 0.0
+    cycle = cc[CC_SLOT] * v + dl
+    base = dl + cc[CC_SLOT] * np.arange(v)
+    first_slot = base + np.maximum(0, np.ceil((p.drop_s - base) / cycle)) * cycle
+    ch_f = np.zeros((n, N_CHF))
+    ch_f[:, [CH_TX0S, CH_TX0E, CH_TX1S, CH_TX1E]] = -np.inf
+    if p.timing == TIMING_ONE_WAY:
+        ch_f[:, CH_NEXT] = 0.0 if cc[CC_DL] > 0 else np.inf
+    wander = p.ship[0] * streams.ship.standard_normal((n, 2))
+    ship = np.column_stack([np.full(n, p.track_m[0, 0]), np.full(n, p.track_m[0, 1])]) + wander
+    return FleetState(
+        step=0,
+        pos_m=release,
+        depth_m=np.zeros((n, v)),
+        prev_pos_m=release.copy(),
+        prev_depth_m=np.zeros((n, v)),
+        meas_rad=zeros2.copy(),
+        filt_rad=zeros2.copy(),
+        vel_mps=zeros2.copy(),
+        dive_mps=np.zeros((n, v)),
+        next_fix_s=np.broadcast_to(p.drop_s + p.first_fix_s, (n, v)).copy(),
+        fix_off_m=zeros2.copy(),
+        fix_valid_s=nan.copy(),
+        pend_s=np.full((n, v), np.inf),
+        pend=np.zeros((n, v, 3)),
+        awaiting=np.zeros((n, v), dtype=np.int8),
+        fixes=np.zeros((n, v), dtype=np.int64),
+        first_fix_s=nan.copy(),
+        last_fix_s=nan.copy(),
+        max_gap_s=np.zeros((n, v)),
+        age_sum_s=np.zeros((n, v)),
+        held_s=np.zeros((n, v)),
+        lat_sum_s=np.zeros((n, v)),
+        lat_n=np.zeros((n, v), dtype=np.int64),
+        lost=np.zeros((n, v), dtype=np.int64),
+        collided=np.zeros((n, v), dtype=np.int64),
+        clock_off_s=offsets,
+        clock_drift=drift_rate * signs,
+        slot_next_s=np.broadcast_to(first_slot, (n, v)).copy(),
+        fl=np.zeros((n, v, K_INFLIGHT, N_FL)),
+        fl_stage=np.zeros((n, v, K_INFLIGHT), dtype=np.int8),
+        fl_col=np.zeros((n, v, K_INFLIGHT), dtype=np.int8),
+        fl_count=np.zeros((n, v), dtype=np.int64),
+        fl_head=np.zeros((n, v), dtype=np.int64),
+        status=np.full((n, v), PENDING, dtype=np.int8),
+        landing_time_s=nan.copy(),
+        impact_speed_mps=nan.copy(),
+        ship_m=ship,
+        prev_ship_m=ship.copy(),
+        wander_m=wander,
+        ch_f=ch_f,
+        ch_i=np.zeros((n, N_CHI), dtype=np.int64),
+    )
 
 
 def step(state: FleetState, params: Params, streams: Streams) -> tuple[FleetState, dict]:
@@ -212,8 +432,8 @@ def step(state: FleetState, params: Params, streams: Streams) -> tuple[FleetStat
     vehicles that touched down during this step.
     """
     new = state.copy()
-    _step_kernel(state.step, *_kernel_args(params, new), streams.process, streams.measurement)
-    landed = (new.status == LANDED) & (state.status == FALLING)
+    _step_kernel(state.step, *_kernel_args(params, new, streams))
+    landed = (new.status == LANDED) & (state.status != LANDED)
     return replace(new, step=state.step + 1), {"landed": landed}
 
 
@@ -243,10 +463,10 @@ def rollout(
     block (numbered ``first_trial + rows``) after every step; the draws, and so
     the results, are the same either way.
     """
-    state = initial_state(params, trials)
-    args = (*_kernel_args(params, state), streams.process, streams.measurement)
+    state = initial_state(params, trials, streams)
+    args = _kernel_args(params, state, streams)
     if sink is None:
-        k = _rollout_kernel(0, params.max_steps, *args)
+        k = _rollout_kernel(0, params.max_steps, args)
     else:
         rows = np.asarray(rows, dtype=np.int64)
         ids = first_trial + rows
@@ -258,7 +478,7 @@ def rollout(
             sink.snapshot(k * params.dt_s, ids, state.take(rows))
             if falling == 0:
                 break
-    state.status[state.status == FALLING] = TIMED_OUT
+    state.status[(state.status == FALLING) | (state.status == PENDING)] = TIMED_OUT
     return replace(state, step=int(k))
 
 

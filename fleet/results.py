@@ -24,8 +24,9 @@ if TYPE_CHECKING:
 
 LANDING_COLUMNS = (
     "trial", "vehicle", "group", "target_x_m", "target_y_m", "x_m", "y_m",
-    "error_x_m", "error_y_m", "error_m", "landing_time_s", "impact_speed_mps",
-    "fixes", "landed",
+    "error_x_m", "error_y_m", "error_m", "drop_time_s", "landing_time_s", "descent_time_s",
+    "impact_speed_mps", "fixes", "mean_fix_interval_s", "max_fix_interval_s", "mean_fix_age_s",
+    "replies_lost", "replies_collided", "landed",
 )  # fmt: skip
 
 
@@ -62,8 +63,12 @@ class Results:
 
             s = self.state
             n, v = s.trials, s.vehicles
-            target = np.zeros((n, v, 2))  # ship and targets at the origin
+            target = np.broadcast_to(self.params.target_m, (n, v, 2))
             err = s.pos_m - target
+            drop = np.broadcast_to(self.params.drop_s, (n, v))
+            with np.errstate(invalid="ignore", divide="ignore"):
+                interval = np.where(s.fixes >= 2, (s.last_fix_s - s.first_fix_s) / (s.fixes - 1), np.nan)
+                age = np.where(s.held_s > 0, s.age_sum_s / s.held_s, np.nan)
             names = np.asarray(self.params.group_names, dtype=object)
             self._landings = pd.DataFrame(
                 {
@@ -80,9 +85,16 @@ class Results:
                     "error_x_m": err[..., 0].ravel(),
                     "error_y_m": err[..., 1].ravel(),
                     "error_m": np.hypot(err[..., 0], err[..., 1]).ravel(),
+                    "drop_time_s": drop.ravel(),
                     "landing_time_s": s.landing_time_s.ravel(),
+                    "descent_time_s": (s.landing_time_s - drop).ravel(),
                     "impact_speed_mps": s.impact_speed_mps.ravel(),
                     "fixes": s.fixes.ravel(),
+                    "mean_fix_interval_s": interval.ravel(),
+                    "max_fix_interval_s": np.where(s.fixes >= 2, s.max_gap_s, np.nan).ravel(),
+                    "mean_fix_age_s": age.ravel(),
+                    "replies_lost": s.lost.ravel(),
+                    "replies_collided": s.collided.ravel(),
                     "landed": (s.status == LANDED).ravel(),
                 }
             )
@@ -96,7 +108,7 @@ class Results:
 
             s = self.state
             landed = s.status == LANDED
-            err = s.pos_m[landed]
+            err = (s.pos_m - self.params.target_m)[landed]  # error from each target
             out: dict[str, Any] = {
                 "scenario": self.scenario.name,
                 "trials": s.trials,
@@ -109,12 +121,24 @@ class Results:
                     err[:, 0], err[:, 1], self.scenario.scoring.tolerance_m, landed.size
                 )
             )
-            out["mean_descent_time_s"] = _mean(s.landing_time_s[landed])
+            frame = self.landings
+            out["mean_descent_time_s"] = _mean(frame["descent_time_s"].to_numpy()[landed.ravel()])
             out["mean_impact_speed_mps"] = _mean(s.impact_speed_mps[landed])
             out["mean_fixes"] = _mean(s.fixes.astype(float))
-            many = s.fixes >= 2
-            intervals = (s.last_fix_s[many] - s.first_fix_s[many]) / (s.fixes[many] - 1)
-            out["mean_fix_interval_s"] = _mean(intervals)
+            out["mean_fix_interval_s"] = _mean(frame["mean_fix_interval_s"].dropna().to_numpy())
+            out["max_fix_interval_s"] = float(frame["max_fix_interval_s"].max())
+            held = float(s.held_s.sum())
+            out["mean_fix_age_s"] = float(s.age_sum_s.sum() / held) if held > 0 else math.nan
+            lat = int(s.lat_n.sum())
+            out["mean_fix_latency_s"] = float(s.lat_sum_s.sum() / lat) if lat else math.nan
+            tries = int(s.fixes.sum() + s.lost.sum() + s.collided.sum())
+            failed = int(s.lost.sum() + s.collided.sum())
+            out["fixes_lost_fraction"] = failed / tries if tries and self.params.timing else 0.0
+            out["replies_lost"] = float(s.lost.sum() / s.trials)
+            out["replies_collided"] = float(s.collided.sum() / s.trials)
+            span = np.nanmax(s.landing_time_s, axis=1)
+            with np.errstate(invalid="ignore"):
+                out["channel_utilisation"] = _mean((s.ch_f[:, 2] / span)[np.isfinite(span)]) if self.params.timing else math.nan
             out["seed"] = self.seed
             out["scenario_sha256"] = scenario_sha256(self.scenario)
             out["fleet_version"] = __version__

@@ -1,8 +1,9 @@
 """FleetState: the batch state as a struct of arrays, batch axis first.
 
-Every array is shaped ``(trials, vehicles)`` or ``(trials, vehicles, 2)``
-(the last axis: x east, y north). Vehicles are never deleted; ``status``
-says which are still falling.
+Every array is shaped ``(trials, ...)``: per vehicle ``(trials, vehicles)`` or
+``(trials, vehicles, 2)`` (the last axis: x east, y north, metres in the
+local frame), per trial ``(trials, ...)``. Vehicles are never deleted;
+``status`` says which are waiting on deck, falling, landed.
 """
 
 from __future__ import annotations
@@ -14,65 +15,79 @@ import numpy as np
 #: Status codes.
 FALLING = 0
 LANDED = 1
-TIMED_OUT = 2  # still falling when the time limit was reached
+TIMED_OUT = 2  # still falling (or not yet dropped) when the time limit was reached
+PENDING = 3  # on deck: not dropped yet
 
 
 @dataclass(frozen=True)
 class FleetState:
     """Batch state of ``trials x vehicles`` vehicles at step ``step``.
 
-    Attributes (shapes; units):
-        step: int, steps taken so far; the time is ``step * dt_s``.
-        pos_m: (n, v, 2) float, horizontal position relative to the target (m).
-        depth_m: (n, v) float, depth below the surface (m).
-        meas_rad: (n, v, 2) float, last measured angle, held between fixes (rad).
-        filt_rad: (n, v, 2) float, low-pass filtered angle (rad).
-        vel_mps: (n, v, 2) float, lateral velocity commanded in the last step (m/s).
-        dive_mps: (n, v) float, dive rate in the last step (m/s).
-        next_fix_s: (n, v) float, time of the next fix opportunity (s).
-        fixes: (n, v) int, fixes received.
-        first_fix_s, last_fix_s: (n, v) float, times of the first and last fix (s).
-        status: (n, v) int8, FALLING, LANDED or TIMED_OUT.
-        landing_time_s: (n, v) float, time of touchdown (s; NaN before).
-        impact_speed_mps: (n, v) float, speed at touchdown (m/s; NaN before).
+    Vehicles (shapes; units):
+        pos_m (n, v, 2): horizontal position (m); prev_pos_m, prev_depth_m: at the step's start.
+        depth_m (n, v): depth below the surface (m).
+        meas_rad (n, v, 2): thesis_hold: last measured angle from the ship, held (rad).
+        filt_rad (n, v, 2): low-pass filtered control angle (rad).
+        vel_mps (n, v, 2), dive_mps (n, v): lateral velocity and dive rate of the last step.
+        next_fix_s (n, v): thesis_hold: time of the next fix opportunity (s).
+        fix_off_m (n, v, 2), fix_valid_s (n, v): the held fix (offset from target, time of validity).
+        pend_s (n, v), pend (n, v, 3): a fix on its way down (arrival time; offset x, y, validity).
+        awaiting (n, v) int8: a fix waiting for the next downlink broadcast.
+        fixes (n, v) int: fixes received; first_fix_s, last_fix_s, max_gap_s: their times.
+        age_sum_s, held_s: integral of the held fix's age over time (s^2), and the time held (s).
+        lat_sum_s, lat_n: sum and count of fix latency at the ship (request to fix).
+        lost, collided (n, v) int: replies lost (range, cone, loss, timeout) or garbled.
+        clock_off_s, clock_drift (n, v): vehicle clock error = offset + drift * t.
+        slot_next_s (n, v): one_way: the next scheduled transmission (vehicle clock, s).
+        fl (n, v, K, 7), fl_stage, fl_col (n, v, K), fl_count, fl_head (n, v): replies in flight.
+        status (n, v) int8; landing_time_s, impact_speed_mps (n, v): NaN before landing.
+    Trials:
+        ship_m, prev_ship_m (n, 2): true ship position at the step's end and start (m).
+        wander_m (n, 2): station-keeping wander (m).
+        ch_f (n, 8), ch_i (n, 3): the channel's state (see fleet.acoustics.channel).
     """
 
     step: int
     pos_m: np.ndarray
     depth_m: np.ndarray
+    prev_pos_m: np.ndarray
+    prev_depth_m: np.ndarray
     meas_rad: np.ndarray
     filt_rad: np.ndarray
     vel_mps: np.ndarray
     dive_mps: np.ndarray
     next_fix_s: np.ndarray
+    fix_off_m: np.ndarray
+    fix_valid_s: np.ndarray
+    pend_s: np.ndarray
+    pend: np.ndarray
+    awaiting: np.ndarray
     fixes: np.ndarray
     first_fix_s: np.ndarray
     last_fix_s: np.ndarray
+    max_gap_s: np.ndarray
+    age_sum_s: np.ndarray
+    held_s: np.ndarray
+    lat_sum_s: np.ndarray
+    lat_n: np.ndarray
+    lost: np.ndarray
+    collided: np.ndarray
+    clock_off_s: np.ndarray
+    clock_drift: np.ndarray
+    slot_next_s: np.ndarray
+    fl: np.ndarray
+    fl_stage: np.ndarray
+    fl_col: np.ndarray
+    fl_count: np.ndarray
+    fl_head: np.ndarray
     status: np.ndarray
     landing_time_s: np.ndarray
     impact_speed_mps: np.ndarray
-
-    @classmethod
-    def initial(cls, trials: int, vehicles: int, first_fix_s: float) -> FleetState:
-        """All vehicles at the surface above their targets, at rest."""
-        n, v = trials, vehicles
-        nan = np.full((n, v), np.nan)
-        return cls(
-            step=0,
-            pos_m=np.zeros((n, v, 2)),
-            depth_m=np.zeros((n, v)),
-            meas_rad=np.zeros((n, v, 2)),
-            filt_rad=np.zeros((n, v, 2)),
-            vel_mps=np.zeros((n, v, 2)),
-            dive_mps=np.zeros((n, v)),
-            next_fix_s=np.full((n, v), float(first_fix_s)),
-            fixes=np.zeros((n, v), dtype=np.int64),
-            first_fix_s=nan.copy(),
-            last_fix_s=nan.copy(),
-            status=np.zeros((n, v), dtype=np.int8),
-            landing_time_s=nan.copy(),
-            impact_speed_mps=nan.copy(),
-        )
+    ship_m: np.ndarray
+    prev_ship_m: np.ndarray
+    wander_m: np.ndarray
+    ch_f: np.ndarray
+    ch_i: np.ndarray
 
     def _map_arrays(self, fn) -> FleetState:
         return replace(

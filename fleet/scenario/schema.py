@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
 
 from fleet import constants as C
 
@@ -71,23 +71,158 @@ class OceanConfig(_Strict):
     )
 
 
+#: an (x, y) pair in metres; YAML lists are accepted for the tuple
+Point2 = Annotated[tuple[float, float], Strict(False)]
+
+
+class ClockConfig(_Strict):
+    preset: Literal["perfect", "tcxo", "ocxo", "csac"] = Field(
+        "perfect", description="Vehicle clock: 'perfect', or a preset drift rate (see fleet.acoustics.presets)."
+    )
+    drift_ppm: NonNegFloat | None = Field(
+        None, description="Clock drift rate (parts per million); overrides the preset's."
+    )
+    drift_sign: Literal["positive", "random"] = Field(
+        "positive",
+        description=(
+            "'positive': every clock runs fast by drift_ppm; 'random': each vehicle's "
+            "drift is drawn from N(0, drift_ppm^2)."
+        ),
+    )
+    sync_offset_sigma_s: NonNegFloat = Field(
+        0.0, description="Clock offset left by synchronisation before the drop (s, per vehicle, normal)."
+    )
+
+
 class NavigationConfig(_Strict):
-    timing: Literal["thesis_hold"] = Field(
+    timing: Literal["thesis_hold", "two_way", "one_way"] = Field(
         "thesis_hold",
         description=(
             "Fix timing. 'thesis_hold': the study's sample-and-hold; a fix of the "
             "true angle (plus noise) is taken at the first step with t >= "
-            "next_update, then next_update = t + 2 depth / c (MODELS.md 3.1)."
+            "next_update, then next_update = t + 2 depth / c (MODELS.md 3.1), and "
+            "delivered at once. 'two_way': the ship interrogates, the transponder "
+            "replies after the turnaround time, the ship fixes the vehicle's position "
+            "at reply time. 'one_way': vehicles transmit on a schedule of their "
+            "synchronised clocks; range from the one-way travel time. Both in "
+            "continuous time on the shared channel."
         ),
     )
-    bearing_sigma_deg: NonNegFloat = Field(
-        0.0,
-        description="USBL bearing noise sigma_alpha per horizontal axis (degrees).",
+    scheduler: Literal["round_robin", "staggered", "slots"] | None = Field(
+        None,
+        description=(
+            "Sharing of the one transducer: 'round_robin' (interrogate one vehicle, "
+            "wait for its reply or the timeout, then the next), 'staggered' (one "
+            "interrogation; each vehicle replies after its own delay), 'slots' (one-way "
+            "time slots). Default: round_robin for two_way, slots for one_way."
+        ),
     )
+    preset: Literal["none", "hipap_100", "hipap_350", "hipap_500", "gaps", "posidonia"] = Field(
+        "none",
+        description="USBL system preset (range and accuracy, MODELS.md 4); fields set here override it.",
+    )
+    bearing_sigma_deg: NonNegFloat | None = Field(
+        None,
+        description="USBL bearing noise sigma_alpha per horizontal axis (degrees; default: preset, else 0).",
+    )
+    range_sigma_m: NonNegFloat | None = Field(None, description="Fixed part of the range noise (m).")
+    range_sigma_fraction: NonNegFloat | None = Field(
+        None, description="Range noise as a fraction of the slant range (0.002 = 0.2 %)."
+    )
+    sound_speed_error_mps: float = Field(
+        0.0, ge=-100.0, le=100.0, description="Error of the sound speed the ship assumes (m/s)."
+    )
+    max_range_m: PositiveFloat | None = Field(None, description="Maximum slant range (m; default: preset, else none).")
+    cone_half_angle_deg: Annotated[float, Field(gt=0.0, le=90.0)] | None = Field(
+        None, description="Half-angle of the transducer's cone from the vertical (degrees; default 90)."
+    )
+    loss_probability_at_max_range: Annotated[float, Field(ge=0.0, le=1.0)] = Field(
+        0.0, description="Probability a reply is lost at the maximum range; grows as (range / max)^2."
+    )
+    outlier_probability: Annotated[float, Field(ge=0.0, le=1.0)] = Field(
+        0.0, description="Probability a fix is an outlier."
+    )
+    outlier_sigma_m: NonNegFloat = Field(25.0, description="Horizontal error of an outlier fix (m, per axis).")
+    codes: int = Field(1, ge=1, le=64, description="Replies the receiver can separate at once (distinct codes).")
+    downlink: Literal["instant", "channel"] = Field(
+        "instant",
+        description="'instant': fixes reach the vehicles at once; 'channel': a broadcast on the channel carries them.",
+    )
+    downlink_s: PositiveFloat = Field(1.0, description="Length of a downlink broadcast on the channel (s).")
+    pulse_s: PositiveFloat = Field(0.008, description="Reply pulse length (s; Sonardyne WB2 navigation pulse, 8 ms).")
+    turnaround_s: NonNegFloat = Field(0.32, description="Transponder turnaround time (s; Sonardyne SST6, 320 ms).")
+    guard_s: NonNegFloat = Field(0.05, description="Guard time between uses of the channel (s).")
+    timeout_s: PositiveFloat | None = Field(
+        None, description="Wait for a reply before giving up (s; default: two-way time at 1.5 x depth or max range)."
+    )
+    slot_s: PositiveFloat = Field(1.0, description="One-way time slot per vehicle (s); at least one pulse.")
+    clock: ClockConfig = Field(default_factory=ClockConfig, description="Vehicle clocks (one_way).")
     first_fix_s: NonNegFloat = Field(
         C.THESIS_FIRST_FIX_S,
-        description="Time of the first fix opportunity after the drop (s).",
+        description="thesis_hold: time of the first fix opportunity after the drop (s).",
     )
+
+    @model_validator(mode="after")
+    def _check_channel(self) -> NavigationConfig:
+        sched = self.effective_scheduler
+        if self.timing == "two_way" and sched not in ("round_robin", "staggered"):
+            raise ValueError(f"two_way timing needs scheduler round_robin or staggered, not {sched!r}")
+        if self.timing == "one_way" and sched != "slots":
+            raise ValueError(f"one_way timing needs scheduler slots, not {sched!r}")
+        if self.slot_s < self.pulse_s:
+            raise ValueError(f"slot_s {self.slot_s} is shorter than a pulse ({self.pulse_s} s)")
+        return self
+
+    @property
+    def effective_scheduler(self) -> str | None:
+        if self.scheduler is not None or self.timing == "thesis_hold":
+            return self.scheduler
+        return "slots" if self.timing == "one_way" else "round_robin"
+
+
+class ShipConfig(_Strict):
+    mode: Literal["station", "track"] = Field(
+        "station", description="'station': hold station at station_m; 'track': follow waypoints_m at speed_mps."
+    )
+    station_m: Point2 = Field((0.0, 0.0), description="Station position (x east, y north, m).")
+    waypoints_m: list[Point2] = Field(
+        default_factory=list, description="Track waypoints (m), followed from the first drop."
+    )
+    speed_mps: PositiveFloat = Field(1.0, description="Speed along the track (m/s).")
+    wander_sigma_m: NonNegFloat = Field(
+        0.0, description="Station-keeping error: Ornstein-Uhlenbeck wander, standard deviation per axis (m)."
+    )
+    wander_tau_s: PositiveFloat = Field(300.0, description="Correlation time of the wander (s).")
+    gps_sigma_m: NonNegFloat = Field(0.0, description="Ship GPS error per axis at each fix (m, white).")
+
+    @model_validator(mode="after")
+    def _check_track(self) -> ShipConfig:
+        if self.mode == "track" and len(self.waypoints_m) < 2:
+            raise ValueError("a track needs at least two waypoints_m")
+        return self
+
+
+class TargetsConfig(_Strict):
+    layout: Literal["point", "line", "grid"] = Field(
+        "point", description="'point': every target at origin_m; 'line' or 'grid' with spacing_m."
+    )
+    spacing_m: PositiveFloat = Field(100.0, description="Distance between neighbouring targets (m).")
+    columns: int | None = Field(None, ge=1, description="Grid: targets per row (default: square-ish).")
+    heading_deg: float = Field(90.0, description="Direction of the line / rows (degrees from north, 90 = east).")
+    origin_m: Point2 = Field((0.0, 0.0), description="First target (m).")
+
+
+class DeploymentConfig(_Strict):
+    drop_interval_s: NonNegFloat = Field(0.0, description="Time between successive drops (s).")
+    order: Literal["as_listed", "reverse"] = Field(
+        "as_listed", description="Order of the drops along the target layout."
+    )
+    release: Literal["over_target", "aim_point", "ship"] = Field(
+        "over_target",
+        description="Release point: over the target, at target + aim_offset_m, or where the ship is at the drop.",
+    )
+    aim_offset_m: Point2 = Field((0.0, 0.0), description="Offset of the aim point from the target (m).")
+    targets: TargetsConfig = Field(default_factory=TargetsConfig, description="Target layout.")
 
 
 class ControlConfig(_Strict):
@@ -174,6 +309,8 @@ class Scenario(_Strict):
     navigation: NavigationConfig = Field(
         default_factory=NavigationConfig, description="Acoustic navigation."
     )
+    ship: ShipConfig = Field(default_factory=ShipConfig, description="The ship.")
+    deployment: DeploymentConfig = Field(default_factory=DeploymentConfig, description="Drop plan.")
     fleet: dict[GroupName, GroupConfig] = Field(
         min_length=1, description="Groups of identical vehicles, by name."
     )
@@ -188,7 +325,8 @@ class Scenario(_Strict):
         if self.time.max_duration_s is not None:
             return self.time.max_duration_s
         slowest = min(g.dive_rate_mps for g in self.fleet.values())
-        return C.DEFAULT_MAX_DURATION_FACTOR * self.ocean.depth_m / slowest
+        last_drop = self.deployment.drop_interval_s * (self.vehicles_per_trial - 1)
+        return last_drop + C.DEFAULT_MAX_DURATION_FACTOR * self.ocean.depth_m / slowest
 
     @property
     def max_steps(self) -> int:

@@ -42,16 +42,16 @@ def test_seed_changes_results(basic_path):
 def test_step_is_pure_and_rollout_equals_repeated_steps(basic_path):
     sc = fleet.load_scenario(basic_path, overrides={"ocean.depth_m": 60.0})
     params = engine.build_params(sc)
-    state = engine.initial_state(params, 5)
     streams = engine.Streams.for_block(9, 0)
+    state = engine.initial_state(params, 5, streams)
     before = state.copy()
     landed_any = np.zeros((5, 1), bool)
     for _ in range(sc.max_steps):
         state, events = engine.step(state, params, streams)
         landed_any |= events["landed"]
-        if (state.status != 0).all():
+        if (state.status == 1).all():
             break
-    np.testing.assert_array_equal(before.pos_m, engine.initial_state(params, 5).pos_m)
+    np.testing.assert_array_equal(before.pos_m, engine.initial_state(params, 5, streams).pos_m)
     assert landed_any.all()
     ref = engine.rollout(params, 5, engine.Streams.for_block(9, 0))
     np.testing.assert_array_equal(state.pos_m, ref.pos_m)
