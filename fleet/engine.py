@@ -34,12 +34,12 @@ from fleet.acoustics.channel import (
     CH_TX0S,
     CH_TX1E,
     CH_TX1S,
-    K_INFLIGHT,
     N_CHF,
     N_CHI,
     N_FL,
     channel_constants,
     channel_step,
+    inflight_capacity,
 )
 from fleet.acoustics.presets import clock_drift_ppm, resolve_usbl
 from fleet.acoustics.usbl import thesis_next_fix, true_angle
@@ -80,6 +80,7 @@ class Params(NamedTuple):
     ship: np.ndarray  # (3,) wander sigma (m), wander tau (s), unused
     clock: np.ndarray  # (3,) drift (1/s, fraction), random sign (0/1), sync offset sigma (s)
     cc: np.ndarray  # channel constants (fleet.acoustics.channel.CC_*)
+    inflight: int  # replies one vehicle can have in flight
 
 
 TIMING_THESIS, TIMING_TWO_WAY, TIMING_ONE_WAY = 0, 1, 2
@@ -138,7 +139,16 @@ def build_params(scenario: Scenario) -> Params:
             clock.sync_offset_sigma_s,
         ]),  # fmt: skip
         cc=channel_constants(scenario, usbl, timeout),
+        inflight=inflight_capacity(far / scenario.ocean.sound_speed_mps, _shortest_cycle(scenario)),
     )
+
+
+def _shortest_cycle(scenario: Scenario) -> float:
+    """The shortest time between two transmissions of one vehicle (s)."""
+    nav = scenario.navigation
+    if nav.timing == "one_way":
+        return nav.slot_s * scenario.vehicles_per_trial
+    return 2.0 * scenario.ocean.depth_m / scenario.ocean.sound_speed_mps + nav.turnaround_s
 
 
 @njit(inline="always", cache=True)
@@ -409,9 +419,9 @@ def initial_state(params: Params, trials: int, streams: Streams) -> FleetState:
         clock_off_s=offsets,
         clock_drift=drift_rate * signs,
         slot_next_s=np.broadcast_to(first_slot, (n, v)).copy(),
-        fl=np.zeros((n, v, K_INFLIGHT, N_FL)),
-        fl_stage=np.zeros((n, v, K_INFLIGHT), dtype=np.int8),
-        fl_col=np.zeros((n, v, K_INFLIGHT), dtype=np.int8),
+        fl=np.zeros((n, v, p.inflight, N_FL)),
+        fl_stage=np.zeros((n, v, p.inflight), dtype=np.int8),
+        fl_col=np.zeros((n, v, p.inflight), dtype=np.int8),
         fl_count=np.zeros((n, v), dtype=np.int64),
         fl_head=np.zeros((n, v), dtype=np.int64),
         status=np.full((n, v), PENDING, dtype=np.int8),

@@ -17,7 +17,8 @@ events that fall inside a step [t, t + dt) are processed in time order:
 Vehicle positions inside the step are interpolated linearly between the step's
 start and end. Codes: SCHED_* for the scheduler, stage codes for in-flight
 replies. Every array is indexed [trial, vehicle, ...]; ``fl`` holds up to
-``K_INFLIGHT`` replies in flight per vehicle with columns FL_*.
+``K = fl.shape[2]`` replies in flight per vehicle (sized by
+:func:`inflight_capacity`) with columns FL_*.
 """
 
 from __future__ import annotations
@@ -32,7 +33,11 @@ SCHED_STAGGERED = 1
 SCHED_SLOTS = 2
 SCHED_CODES = {"round_robin": SCHED_ROUND_ROBIN, "staggered": SCHED_STAGGERED, "slots": SCHED_SLOTS}
 
-K_INFLIGHT = 6
+
+
+def inflight_capacity(one_way_travel_s: float, cycle_s: float) -> int:
+    """Replies one vehicle can have in flight: the travel time over the shortest cycle, plus two."""
+    return int(math.ceil(one_way_travel_s / cycle_s)) + 2
 # columns of fl (floats)
 FL_TX, FL_RX, FL_VALID, FL_EX, FL_EY, FL_REQ, FL_RANGE = range(7)
 N_FL = 7
@@ -69,9 +74,10 @@ def _ship_transmit(chf, i, start, end):
 @njit(cache=True)
 def _push(fl, stage, count, head, i, j, tx, req):
     """Queue a reply of vehicle j to be transmitted at tx; False if the queue is full."""
-    if count[i, j] >= K_INFLIGHT:
+    K = stage.shape[2]
+    if count[i, j] >= K:
         return False
-    slot = (head[i, j] + count[i, j]) % K_INFLIGHT
+    slot = (head[i, j] + count[i, j]) % K
     fl[i, j, slot, FL_TX] = tx
     fl[i, j, slot, FL_REQ] = req
     stage[i, j, slot] = TO_SEND
@@ -82,7 +88,7 @@ def _push(fl, stage, count, head, i, j, tx, req):
 @njit(cache=True)
 def _drop_head(stage, count, head, i, j):
     stage[i, j, head[i, j]] = EMPTY
-    head[i, j] = (head[i, j] + 1) % K_INFLIGHT
+    head[i, j] = (head[i, j] + 1) % stage.shape[2]
     count[i, j] -= 1
 
 
@@ -113,7 +119,7 @@ def channel_step(
                     if true_tx < te:
                         te, kind, jj = true_tx, 1, j
                 for q in range(count[i, j]):
-                    slot = (head[i, j] + q) % K_INFLIGHT
+                    slot = (head[i, j] + q) % stage.shape[2]
                     if stage[i, j, slot] == EMPTY:
                         continue
                     if stage[i, j, slot] == TO_SEND:
@@ -139,7 +145,7 @@ def channel_step(
                 sched_t = slot_next[i, jj]
                 slot_next[i, jj] += cc[CC_SLOT] * v + (cc[CC_DL_S] if cc[CC_DL] > 0 else 0.0)
                 if _push(fl, stage, count, head, i, jj, te, sched_t):
-                    q = (head[i, jj] + count[i, jj] - 1) % K_INFLIGHT
+                    q = (head[i, jj] + count[i, jj] - 1) % stage.shape[2]
                     _transmit(i, jj, q, te, frac, cc, target, pos0, pos1, depth0, depth1, sx, sy,
                               fl, stage, count, head, lost, g_chan, True, sched_t)  # fmt: skip
             elif kind == 2:
@@ -270,7 +276,7 @@ def _remove(stage, count, head, i, j):
     until the head reaches it.
     """
     while count[i, j] > 0 and stage[i, j, head[i, j]] == EMPTY:
-        head[i, j] = (head[i, j] + 1) % K_INFLIGHT
+        head[i, j] = (head[i, j] + 1) % stage.shape[2]
         count[i, j] -= 1
 
 
@@ -284,7 +290,7 @@ def _resolve(i, j, q, te, cc, sched, v, fl, stage, collided_flag, count, head, c
     overlapping = 0
     for j2 in range(v):
         for q2 in range(count[i, j2]):
-            s2 = (head[i, j2] + q2) % K_INFLIGHT
+            s2 = (head[i, j2] + q2) % stage.shape[2]
             if (j2 != j or s2 != q) and stage[i, j2, s2] == IN_FLIGHT:
                 if abs(fl[i, j2, s2, FL_RX] - rx) < pulse:
                     overlapping += 1
@@ -293,7 +299,7 @@ def _resolve(i, j, q, te, cc, sched, v, fl, stage, collided_flag, count, head, c
         garbled = True
         for j2 in range(v):
             for q2 in range(count[i, j2]):
-                s2 = (head[i, j2] + q2) % K_INFLIGHT
+                s2 = (head[i, j2] + q2) % stage.shape[2]
                 if stage[i, j2, s2] == IN_FLIGHT and abs(fl[i, j2, s2, FL_RX] - rx) < pulse:
                     collided_flag[i, j2, s2] = 1
     for a, b in ((chf[i, CH_TX0S], chf[i, CH_TX0E]), (chf[i, CH_TX1S], chf[i, CH_TX1E])):

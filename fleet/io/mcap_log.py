@@ -43,8 +43,8 @@ FLOOR_CELLS = 16
 #: Lifetime of the ship-to-vehicle line drawn for a fix (s).
 PING_LINE_S = 1.0
 
-STATE_FIELDS = ("x_m", "y_m", "depth_m", "est_x_m", "est_y_m", "fix_age_s",
-                "dive_rate_mps", "cmd_vx_mps", "cmd_vy_mps")  # fmt: skip
+STATE_FIELDS = ("x_m", "y_m", "depth_m", "offset_x_m", "offset_y_m", "est_offset_x_m",
+                "est_offset_y_m", "fix_age_s", "dive_rate_mps", "cmd_vx_mps", "cmd_vy_mps")  # fmt: skip
 VEHICLE_STATES_SCHEMA = {
     "title": "fleet.VehicleStates",
     "description": "The falling vehicles of one trial at one time (SI units; offsets from targets).",
@@ -166,9 +166,12 @@ def write_mcap(path: str | Path, scenario: Scenario, trajectories, events) -> di
     def add(t_s: float, topic: str, payload: dict) -> None:
         msgs.append((int(round(t_s * 1e9)), len(msgs), topic, payload))
 
+    from fleet.deployment import build_plan, ship_position
+
+    plan = build_plan(scenario)
     depth = scenario.ocean.depth_m
     extent = float(np.nanmax(np.abs(trajectories[["x_m", "y_m"]].to_numpy()))) if len(trajectories) else 0.0
-    half = max(50.0, 1.5 * extent)
+    half = max(50.0, 1.2 * extent, 1.2 * float(np.max(np.abs(plan.target_m))))
     keys = trajectories[["trial", "vehicle"]].drop_duplicates().to_numpy()
     frame = {(int(t), int(v)): f"t{int(t)}/v{int(v)}" for t, v in keys}
 
@@ -177,7 +180,9 @@ def write_mcap(path: str | Path, scenario: Scenario, trajectories, events) -> di
                      "translation": {"x": 0.0, "y": 0.0, "z": 0.0}, "rotation": IDENTITY}]})  # fmt: skip
     scene = [
         _entity(0.0, "world", "seafloor", triangles=[_floor(depth, half)]),
-        _entity(0.0, "world", "targets", cylinders=[_cylinder(0.0, 0.0, -depth + 0.5, 2 * scenario.scoring.tolerance_m, 1.0, _color(0.1, 0.8, 0.2, 0.5))]),
+        _entity(0.0, "world", "targets", cylinders=[
+            _cylinder(tx, ty, -depth + 0.5, 2 * scenario.scoring.tolerance_m, 1.0, _color(0.1, 0.8, 0.2, 0.5))
+            for tx, ty in np.unique(plan.target_m, axis=0)]),
         _entity(0.0, "ship", "ship", cubes=[{"pose": _pose(0, 0, 2.0), "size": {"x": 60.0, "y": 12.0, "z": 4.0}, "color": _color(0.8, 0.8, 0.85)}]),
     ]  # fmt: skip
     for fr in frame.values():
@@ -203,6 +208,9 @@ def write_mcap(path: str | Path, scenario: Scenario, trajectories, events) -> di
                 val = cols[k][r]
                 state[k] = None if val != val else val  # JSON has no NaN
             by_trial.setdefault(trial, []).append(state)
+        sx, sy = ship_position(plan.track_m, plan.track_s, t_s)  # the planned track
+        tfs.append({"timestamp": _stamp(t_s), "parent_frame_id": "world", "child_frame_id": "ship",
+                    "translation": {"x": float(sx), "y": float(sy), "z": 0.0}, "rotation": IDENTITY})  # fmt: skip
         add(t_s, "/tf", {"transforms": tfs})
         for trial, vehicles in by_trial.items():
             add(t_s, f"/t{trial}/state", {"time_s": t_s, "trial": trial, "vehicles": vehicles})
@@ -216,13 +224,17 @@ def write_mcap(path: str | Path, scenario: Scenario, trajectories, events) -> di
         if e["kind"] == "fix":
             text = f"fix {fr}: slant range {e['slant_range_m']:.1f} m"
             pings.append(_entity(t_s, "world", f"ping-{fr}", PING_LINE_S, lines=[
-                _line([(0, 0, 0), (e["x_m"], e["y_m"], -e["depth_m"])], _color(0.2, 0.7, 1.0))]))  # fmt: skip
-        else:
+                _line([(*ship_position(plan.track_m, plan.track_s, t_s), 0.0),
+                       (e["x_m"], e["y_m"], -e["depth_m"])], _color(0.2, 0.7, 1.0))]))  # fmt: skip
+        elif e["kind"] == "landing":
             text = f"landing {fr}: offset ({e['x_m']:.2f}, {e['y_m']:.2f}) m"
             add(t_s, "/scene", {"deletions": [], "entities": [_entity(
                 t_s, "world", f"landed-{fr}",
                 cylinders=[_cylinder(e["x_m"], e["y_m"], -depth + 0.4, 0.5, 0.8, _color(1.0, 0.2, 0.2))])]})  # fmt: skip
-        add(t_s, "/log", {"timestamp": _stamp(t_s), "level": 2, "message": text, "name": "fleet",
+        else:  # a reply lost or garbled
+            text = f"reply {e['kind']} {fr}: slant range {e['slant_range_m']:.1f} m"
+        level = 2 if e["kind"] in ("fix", "landing") else 3  # INFO, or WARNING
+        add(t_s, "/log", {"timestamp": _stamp(t_s), "level": level, "message": text, "name": "fleet",
                           "file": "", "line": 0})  # fmt: skip
         if k + 1 == len(ev_rows) or ev_rows[k + 1]["time_s"] != t_s:  # last event at t_s
             add(t_s, "/events", {"time_s": t_s, "events": bundle})

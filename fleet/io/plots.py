@@ -67,7 +67,7 @@ def trajectories_plot(traj, path: Path) -> Path:
         sub = traj[traj["trial"] == trial]
         for j, (_, g) in enumerate(sub.groupby("vehicle")):
             label = f"trial {trial}" if j == 0 else None
-            for ax, col in zip(axes, ("x_m", "y_m"), strict=True):
+            for ax, col in zip(axes, ("offset_x_m", "offset_y_m"), strict=True):
                 ax.plot(g[col], g["depth_m"], color=cmap(ti % 10), lw=0.8, alpha=0.8, label=label)
     for ax, name in zip(axes, ("east (x)", "north (y)"), strict=True):
         ax.set_xlabel(f"offset from target, {name} (m)")
@@ -135,19 +135,22 @@ def error_histogram(landings, path: Path) -> Path:
 def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s: float = 60.0) -> Path:
     """Channel use per vehicle: each fix drawn as the round trip that ended in it.
 
-    Top: the whole descent; bottom: the last ``zoom_s`` seconds, where single
-    pings can be told apart. Lost or collided replies (issue 3) are marked.
+    Top: the whole descent; bottom: the ``zoom_s`` seconds before the first
+    landing (when the most vehicles share the channel), where single pings can
+    be told apart. Lost or collided replies are marked.
     """
     plt = _plt()
     trial = sorted(events["trial"].unique())[0]
     ev = events[events["trial"] == trial]
     vehicles = sorted(ev["vehicle"].unique())
     end = float(ev["time_s"].max())
+    landings = ev.loc[ev["kind"] == "landing", "time_s"]
+    zoom_end = float(landings.min()) if len(landings) else end
     fig, axes = plt.subplots(2, 1, figsize=(10, 2.5 + 0.5 * len(vehicles)), constrained_layout=True)
     styles = {"lost": ("x", "tab:red", "reply lost"), "collided": ("x", "tab:purple", "replies collided"),
               "landing": ("v", "k", "landing")}  # fmt: skip
     fixes = ev[ev["kind"] == "fix"]
-    for ax, (lo, hi) in zip(axes, ((0.0, end), (max(0.0, end - zoom_s), end)), strict=True):
+    for ax, (lo, hi) in zip(axes, ((0.0, end), (max(0.0, zoom_end - zoom_s), zoom_end)), strict=True):
         for v in vehicles:
             f = fixes[(fixes["vehicle"] == v) & (fixes["time_s"] >= lo) & (fixes["time_s"] <= hi)]
             trip = 2.0 * f["slant_range_m"].to_numpy() / sound_speed_mps
@@ -162,7 +165,7 @@ def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s
         ax.set_ylabel("vehicle")
         ax.grid(alpha=0.3, axis="x")
     axes[0].set_title(f"Acoustic channel, trial {trial}: who used it when (whole descent)")
-    axes[1].set_title(f"last {zoom_s:g} s")
+    axes[1].set_title(f"the {zoom_s:g} s before the first landing")
     axes[1].set_xlabel("time since first drop (s)")
     axes[1].legend(fontsize=8, loc="upper left", ncol=4)
     fig.savefig(path, dpi=110)

@@ -56,6 +56,16 @@ CASES = {
         8, "fleet.g", "exceeds",
     ),
     "bad group name": (MINIMAL.replace("  g:\n", "  bad-name:\n"), 8, "fleet.bad-name.[key]", "pattern"),
+    "negative pulse": (MINIMAL + "navigation:\n  pulse_s: -0.01\n", 13, "navigation.pulse_s", "greater than 0"),
+    "slot shorter than a pulse": (
+        MINIMAL + "navigation:\n  timing: one_way\n  pulse_s: 0.1\n  slot_s: 0.05\n",
+        12, "navigation", "shorter than a pulse",
+    ),
+    "unknown USBL preset": (MINIMAL + "navigation:\n  preset: hipap_9000\n", 13, "navigation.preset", "hipap_500"),
+    "one_way with round robin": (
+        MINIMAL + "navigation:\n  timing: one_way\n  scheduler: round_robin\n", 12, "navigation", "slots",
+    ),
+    "track without waypoints": (MINIMAL + "ship:\n  mode: track\n", 12, "ship", "two waypoints"),
     "zero count": (MINIMAL.replace("    model: basic\n", "    model: basic\n    count: 0\n"), 10, "fleet.g.count", "greater than or equal to 1"),
 }  # fmt: skip
 

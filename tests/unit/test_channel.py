@@ -1,0 +1,174 @@
+"""The shared channel against the cycle formulas, collisions, clocks (issue 3 acceptance).
+
+A harness steps only the channel (``channel_step``) with vehicles held at
+fixed positions, so travel times are exact and cycles can be compared with
+their formulas.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import fleet
+from fleet import engine
+from fleet.acoustics.channel import channel_step
+from fleet.scenario import Scenario, validate_data
+from tests.conftest import SCENARIOS
+
+C = 1500.0
+
+
+def _scenario(count: int, **nav) -> Scenario:
+    data = {
+        "schema_version": 1,
+        "name": "channel",
+        "ocean": {"depth_m": 6000.0, "sound_speed_mps": C},
+        "navigation": {"bearing_sigma_deg": 0.0, **nav},
+        "fleet": {"g": {"count": count, "model": "basic", "control": {"law": "none"}}},
+    }
+    return validate_data(Scenario, data, "<test>")
+
+
+def run_channel(sc: Scenario, positions, duration_s: float, dt: float = 0.1):
+    """Step the channel alone; vehicles fixed at positions (v, 3): x, y, depth.
+
+    Returns (deliveries, state): deliveries as (vehicle, arrival, validity,
+    latency, fix x offset from the target).
+    """
+    params = engine.build_params(sc)
+    streams = engine.Streams.for_block(1, 0)
+    s = engine.initial_state(params, 1, streams)
+    positions = np.asarray(positions, dtype=float)
+    for a in (s.pos_m, s.prev_pos_m):
+        a[0] = positions[:, :2]
+    for a in (s.depth_m, s.prev_depth_m):
+        a[0] = positions[:, 2]
+    s.status[:] = 0
+    out = []
+    for k in range(int(round(duration_s / dt))):
+        lat = s.lat_sum_s.copy()
+        channel_step(
+            k * dt, dt, params.cc, params.target_m, s.clock_off_s, s.clock_drift,
+            s.prev_pos_m, s.pos_m, s.prev_depth_m, s.depth_m, s.prev_ship_m, s.ship_m,
+            s.status, s.fl, s.fl_stage, s.fl_col, s.fl_count, s.fl_head, s.ch_f, s.ch_i,
+            s.slot_next_s, s.pend_s, s.pend, s.awaiting, s.lost, s.collided,
+            s.lat_sum_s, s.lat_n, streams.channel,
+        )  # fmt: skip
+        for j in np.flatnonzero(np.isfinite(s.pend_s[0])):
+            out.append((int(j), s.pend_s[0, j], s.pend[0, j, 2], s.lat_sum_s[0, j] - lat[0, j],
+                        s.pend[0, j, 0]))  # fmt: skip
+            s.pend_s[0, j] = np.inf
+    return out, s
+
+
+def _intervals(deliveries, vehicle=0):
+    times = [d[1] for d in deliveries if d[0] == vehicle]
+    return np.diff(times)
+
+
+NAV = {"pulse_s": 0.01, "guard_s": 0.05, "turnaround_s": 0.32}
+
+
+@pytest.mark.parametrize("n", [1, 4, 8])
+def test_round_robin_cycle(n):
+    d = 3000.0
+    deliveries, s = run_channel(_scenario(n, timing="two_way", scheduler="round_robin", **NAV),
+                                [(0, 0, d)] * n, 200.0)  # fmt: skip
+    want = n * (2 * d / C + 0.32 + 0.01 + 0.05)
+    got = _intervals(deliveries)
+    assert len(got) >= 3 and np.allclose(got, want, rtol=0.01)
+    assert s.collided.sum() == 0 and s.lost.sum() == 0
+
+
+@pytest.mark.parametrize("n", [1, 4, 16])
+def test_staggered_cycle(n):
+    d = 2500.0
+    deliveries, s = run_channel(_scenario(n, timing="two_way", scheduler="staggered", **NAV),
+                                [(0, 0, d)] * n, 120.0)  # fmt: skip
+    want = 2 * d / C + 0.32 + n * (0.01 + 0.05)
+    for j in (0, n - 1):
+        got = _intervals(deliveries, j)
+        assert len(got) >= 3 and np.allclose(got, want, rtol=0.01)
+    assert s.collided.sum() == 0
+
+
+@pytest.mark.parametrize("n", [1, 5])
+def test_slot_cycle_and_one_way_rate_does_not_depend_on_range(n):
+    for d in (1000.0, 4000.0):
+        deliveries, s = run_channel(_scenario(n, timing="one_way", slot_s=0.4, **NAV),
+                                    [(0, 0, d)] * n, 60.0)  # fmt: skip
+        got = _intervals(deliveries)
+        assert np.allclose(got, n * 0.4, rtol=0.01)
+
+
+def test_one_glider_two_way_and_one_way_latency_at_4000_m():
+    d = 4000.0
+    two, _ = run_channel(_scenario(1, timing="two_way", **NAV), [(0, 0, d)], 60.0)
+    lat_two = np.array([x[3] for x in two])
+    assert np.allclose(lat_two, 2 * d / C + 0.32, rtol=0.01)  # 5.33 s plus turnaround
+    assert np.allclose(_intervals(two), 2 * d / C + 0.32 + 0.06, rtol=0.01)
+    one, _ = run_channel(_scenario(1, timing="one_way", **NAV), [(0, 0, d)], 60.0)
+    lat_one = np.array([x[3] for x in one])
+    assert np.allclose(lat_one, d / C, rtol=0.01)  # about half as old at the ship
+    assert lat_one.mean() < 0.55 * lat_two.mean()
+
+
+def test_overlapping_replies_are_lost_unless_codes_separate_them():
+    # slot 0.5 s: vehicle 1 transmits 0.5 s after vehicle 0 but is 750 m closer,
+    # so both replies reach the ship at the same time
+    d0, slot = 3000.0, 0.5
+    pos = [(0, 0, d0), (0, 0, d0 - C * slot)]
+    deliveries, s = run_channel(_scenario(2, timing="one_way", slot_s=slot, **NAV), pos, 30.0)
+    assert deliveries == [] and s.collided[0].min() >= 20
+    deliveries, s = run_channel(_scenario(2, timing="one_way", slot_s=slot, codes=2, **NAV), pos, 30.0)
+    assert len(deliveries) >= 40 and s.collided.sum() == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(1, 6),
+    scheduler=st.sampled_from(["staggered", "slots", "round_robin"]),
+    pulse=st.floats(0.005, 0.05),
+    guard=st.floats(0.0, 0.1),
+    slot=st.floats(0.05, 1.0),
+    seed=st.integers(0, 2**16),
+)
+def test_received_replies_never_overlap_at_the_receiver(n, scheduler, pulse, guard, slot, seed):
+    rng = np.random.default_rng(seed)
+    pos = np.column_stack([rng.uniform(-800, 800, n), rng.uniform(-800, 800, n), rng.uniform(200, 4000, n)])
+    timing = "one_way" if scheduler == "slots" else "two_way"
+    sc = _scenario(n, timing=timing, scheduler=scheduler, pulse_s=pulse, guard_s=guard,
+                   slot_s=max(slot, pulse), turnaround_s=0.32)  # fmt: skip
+    deliveries, _ = run_channel(sc, pos, 40.0, dt=0.25)
+    rx = np.sort([d[1] for d in deliveries])  # instant downlink: arrival at the ship
+    assert np.all(np.diff(rx) >= pulse - 1e-9)
+
+
+def test_clock_drift_gives_the_one_way_range_bias():
+    """A clock fast by r ppm makes the vehicle transmit early: range short by c r 1e-6 t."""
+    ppm = 50.0
+    x0, d = 600.0, 3000.0
+    r_true = math.hypot(x0, d)
+    sc = _scenario(1, timing="one_way", slot_s=2.0, clock={"drift_ppm": ppm}, **NAV)
+    deliveries, _ = run_channel(sc, [(x0, 0, d)], 3000.0, dt=1.0)
+    tx = np.array([x[2] for x in deliveries])  # validity = true transmit time
+    est_x = np.array([x[4] for x in deliveries])
+    r_meas = est_x * r_true / x0  # noise-free bearing: the fix lies on the true direction
+    bias = r_meas - r_true
+    want = -C * ppm * 1e-6 * tx  # the clock runs ahead by drift x t
+    late = tx > 500
+    assert np.allclose(bias[late], want[late], rtol=0.01)
+
+
+def test_landing_error_grows_with_clock_drift():
+    base = SCENARIOS / "fleet" / "row_of_8_owtt_slots.yaml"
+    rms = []
+    for ppm in (0.0, 200.0):
+        sc = fleet.load_scenario(base, overrides={"navigation.clock.drift_ppm": ppm, "ocean.current.sigma_mps": 0.0})
+        rms.append(fleet.simulate(sc, trials=40, seed=3).summary["radial_rms_m"])
+    assert rms[1] > 2 * rms[0]
