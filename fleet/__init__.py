@@ -18,6 +18,10 @@ try:
 except PackageNotFoundError:  # running from a source tree
     __version__ = "0.0.0+unknown"
 
+from fleet._kernel_cache import ensure_consistent  # noqa: E402
+
+ensure_consistent()  # before any compiled kernel is loaded from the cache
+
 from fleet.api import default_scenario_path, simulate  # noqa: E402
 from fleet.results import Results  # noqa: E402
 from fleet.scenario import InputError, Scenario, load_scenario  # noqa: E402

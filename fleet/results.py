@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fleet.acoustics.channel import CH_BUSY
 from fleet.engine import Params
 from fleet.scenario import Scenario, scenario_sha256
 from fleet.scoring import placement_summary
@@ -55,6 +56,21 @@ class Results:
     def trials(self) -> int:
         return self.state.trials
 
+    def _per_vehicle(self) -> dict[str, np.ndarray]:
+        """Per-vehicle figures as (trials, vehicles) arrays, shared by landings and summary."""
+        s = self.state
+        drop = np.broadcast_to(self.params.drop_s, s.depth_m.shape)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            interval = np.where(s.fixes >= 2, (s.last_fix_s - s.first_fix_s) / (s.fixes - 1), np.nan)
+            age = np.where(s.held_s > 0, s.age_sum_s / s.held_s, np.nan)
+        return {
+            "drop_time_s": drop,
+            "descent_time_s": s.landing_time_s - drop,
+            "mean_fix_interval_s": interval,
+            "max_fix_interval_s": np.where(s.fixes >= 2, s.max_gap_s, np.nan),
+            "mean_fix_age_s": age,
+        }
+
     @property
     def landings(self) -> pd.DataFrame:
         """One row per (trial, vehicle); columns as in ``LANDING_COLUMNS``."""
@@ -65,10 +81,7 @@ class Results:
             n, v = s.trials, s.vehicles
             target = np.broadcast_to(self.params.target_m, (n, v, 2))
             err = s.pos_m - target
-            drop = np.broadcast_to(self.params.drop_s, (n, v))
-            with np.errstate(invalid="ignore", divide="ignore"):
-                interval = np.where(s.fixes >= 2, (s.last_fix_s - s.first_fix_s) / (s.fixes - 1), np.nan)
-                age = np.where(s.held_s > 0, s.age_sum_s / s.held_s, np.nan)
+            pv = self._per_vehicle()
             names = np.asarray(self.params.group_names, dtype=object)
             self._landings = pd.DataFrame(
                 {
@@ -85,14 +98,14 @@ class Results:
                     "error_x_m": err[..., 0].ravel(),
                     "error_y_m": err[..., 1].ravel(),
                     "error_m": np.hypot(err[..., 0], err[..., 1]).ravel(),
-                    "drop_time_s": drop.ravel(),
+                    "drop_time_s": pv["drop_time_s"].ravel(),
                     "landing_time_s": s.landing_time_s.ravel(),
-                    "descent_time_s": (s.landing_time_s - drop).ravel(),
+                    "descent_time_s": pv["descent_time_s"].ravel(),
                     "impact_speed_mps": s.impact_speed_mps.ravel(),
                     "fixes": s.fixes.ravel(),
-                    "mean_fix_interval_s": interval.ravel(),
-                    "max_fix_interval_s": np.where(s.fixes >= 2, s.max_gap_s, np.nan).ravel(),
-                    "mean_fix_age_s": age.ravel(),
+                    "mean_fix_interval_s": pv["mean_fix_interval_s"].ravel(),
+                    "max_fix_interval_s": pv["max_fix_interval_s"].ravel(),
+                    "mean_fix_age_s": pv["mean_fix_age_s"].ravel(),
                     "replies_lost": s.lost.ravel(),
                     "replies_collided": s.collided.ravel(),
                     "landed": (s.status == LANDED).ravel(),
@@ -121,12 +134,13 @@ class Results:
                     err[:, 0], err[:, 1], self.scenario.scoring.tolerance_m, landed.size
                 )
             )
-            frame = self.landings
-            out["mean_descent_time_s"] = _mean(frame["descent_time_s"].to_numpy()[landed.ravel()])
+            pv = self._per_vehicle()
+            interval = pv["mean_fix_interval_s"]
+            out["mean_descent_time_s"] = _mean(pv["descent_time_s"][landed])
             out["mean_impact_speed_mps"] = _mean(s.impact_speed_mps[landed])
             out["mean_fixes"] = _mean(s.fixes.astype(float))
-            out["mean_fix_interval_s"] = _mean(frame["mean_fix_interval_s"].dropna().to_numpy())
-            out["max_fix_interval_s"] = float(frame["max_fix_interval_s"].max())
+            out["mean_fix_interval_s"] = _mean(interval[np.isfinite(interval)])
+            out["max_fix_interval_s"] = float(np.nanmax(pv["max_fix_interval_s"])) if np.isfinite(interval).any() else math.nan
             held = float(s.held_s.sum())
             out["mean_fix_age_s"] = float(s.age_sum_s.sum() / held) if held > 0 else math.nan
             lat = int(s.lat_n.sum())
@@ -138,7 +152,8 @@ class Results:
             out["replies_collided"] = float(s.collided.sum() / s.trials)
             span = np.nanmax(s.landing_time_s, axis=1)
             with np.errstate(invalid="ignore"):
-                out["channel_utilisation"] = _mean((s.ch_f[:, 2] / span)[np.isfinite(span)]) if self.params.timing else math.nan
+                busy = s.ch_f[:, CH_BUSY] / span
+                out["channel_utilisation"] = _mean(busy[np.isfinite(span)]) if self.params.timing else math.nan
             out["seed"] = self.seed
             out["scenario_sha256"] = scenario_sha256(self.scenario)
             out["fleet_version"] = __version__

@@ -43,9 +43,9 @@ FL_TX, FL_RX, FL_VALID, FL_EX, FL_EY, FL_REQ, FL_RANGE = range(7)
 N_FL = 7
 # fl_stage values
 EMPTY, TO_SEND, IN_FLIGHT = 0, 1, 2
-# ch_f columns: next ship action, deadline of the cycle, busy time, last two ship transmissions
-CH_NEXT, CH_DEADLINE, CH_BUSY, CH_TX0S, CH_TX0E, CH_TX1S, CH_TX1E, CH_LASTRX = range(8)
-N_CHF = 8
+# ch_f columns: next ship action, busy time, the last two ship transmissions (start, end)
+CH_NEXT, CH_BUSY, CH_TX0S, CH_TX0E, CH_TX1S, CH_TX1E = range(6)
+N_CHF = 6
 # ch_i columns: round-robin pointer, replies outstanding, interrogations
 CI_RR, CI_OUT, CI_PINGS = range(3)
 N_CHI = 3
@@ -309,7 +309,6 @@ def _resolve(i, j, q, te, cc, sched, v, fl, stage, collided_flag, count, head, c
         collided[i, j] += 1
     else:
         chf[i, CH_BUSY] += pulse
-        chf[i, CH_LASTRX] = rx
         pend[i, j, 0] = fl[i, j, q, FL_EX]
         pend[i, j, 1] = fl[i, j, q, FL_EY]
         pend[i, j, 2] = fl[i, j, q, FL_VALID]
