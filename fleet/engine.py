@@ -1,6 +1,6 @@
 """The engine: a pure step over the batch state, and rollouts of blocks of trials.
 
-Read ``_step_kernel`` as the table of contents of one step: for every falling
+Read ``_advance`` as the table of contents of one step: for every falling
 vehicle, ``deliver_fix`` (thesis sample-and-hold), ``estimate`` (low-pass
 filter), ``control``, ``move_vehicles`` with exact landing detection. It is
 compiled with numba and loops over trials and vehicles in machine code; a
@@ -173,8 +173,8 @@ def _age_integral(since, until, valid):
 
 
 @njit(nogil=True, cache=True)
-def _step_kernel(
-    k, dt, bottom, c, sa, timing, model, law, zdot0, gain, kf, vmax, noise, target, drop,
+def _advance(
+    k0, k_end, dt, bottom, c, sa, timing, model, law, zdot0, gain, kf, vmax, noise, target, drop,
     track_m, track_s, ship_p, cc,
     pos, depth, prev_pos, prev_depth, meas, filt, vel, dive, next_fix, fix_off, fix_valid,
     pend_s, pend, awaiting, fixes, first_fix, last_fix, max_gap, age_sum, held, lat_sum,
@@ -182,146 +182,146 @@ def _step_kernel(
     fl_head, status, landing_time, impact_speed, ship, prev_ship, wander,
     ch_f, ch_i, g_process, g_meas, g_ship, g_chan,
 ):  # fmt: skip
-    """Advance every vehicle by one step in place; return how many are not yet down."""
-    t = k * dt
-    end_t = t + dt
-    n, v = depth.shape
-    sqdt = math.sqrt(dt)
-    # move_ship: along its track, with Ornstein-Uhlenbeck station-keeping wander
-    # (no draws when the ship holds station exactly: its stream is its own)
-    a = math.exp(-dt / ship_p[1])
-    b = ship_p[0] * math.sqrt(1.0 - a * a)
-    moving = b > 0.0 or track_s.shape[0] > 1
-    if moving:
-        for i in range(n):
-            for ax in range(2):
-                prev_ship[i, ax] = ship[i, ax]
-                if b > 0.0:
-                    wander[i, ax] = a * wander[i, ax] + b * g_ship.standard_normal()
-                ship[i, ax] = _track_at(track_m, track_s, end_t, ax) + wander[i, ax]
-    channel = timing != 0
-    not_down = 0
-    for i in range(n):
-        for j in range(v):
-            st = status[i, j]
-            if st == PENDING:
-                if drop[j] >= end_t:
-                    not_down += 1
-                    continue
-                status[i, j] = FALLING
-                start = max(t, drop[j])
-            elif st != FALLING:
-                if channel:
-                    prev_pos[i, j, 0] = pos[i, j, 0]
-                    prev_pos[i, j, 1] = pos[i, j, 1]
-                    prev_depth[i, j] = depth[i, j]
-                continue
-            else:
-                start = t
-            d = depth[i, j]
-            x = pos[i, j, 0]
-            y = pos[i, j, 1]
-            if channel:
-                prev_pos[i, j, 0] = x
-                prev_pos[i, j, 1] = y
-                prev_depth[i, j] = d
-            # deliver_fix
-            got = False
-            valid = 0.0
-            arrived = start
-            if timing == 0:
-                # thesis sample-and-hold: the true angle from the ship, plus bearing noise
-                mx = meas[i, j, 0]
-                my = meas[i, j, 1]
-                if start >= next_fix[i, j]:
-                    mx = true_angle(x - prev_ship[i, 0], d) + sa * g_meas.standard_normal()
-                    my = true_angle(y - prev_ship[i, 1], d) + sa * g_meas.standard_normal()
-                    meas[i, j, 0] = mx
-                    meas[i, j, 1] = my
-                    next_fix[i, j] = thesis_next_fix(start, d, c)
-                    valid = start
-                    got = True
-                # the angle seen from above the target (the same angle when the ship is there)
-                ax_ = mx if prev_ship[i, 0] == target[j, 0] else true_angle(
-                    prev_ship[i, 0] - target[j, 0] + d * math.tan(mx), d)
-                ay_ = my if prev_ship[i, 1] == target[j, 1] else true_angle(
-                    prev_ship[i, 1] - target[j, 1] + d * math.tan(my), d)
-            else:
-                if pend_s[i, j] <= start:  # used from this step; counted at its arrival
-                    fix_off[i, j, 0] = pend[i, j, 0]
-                    fix_off[i, j, 1] = pend[i, j, 1]
-                    arrived = pend_s[i, j]
-                    pend_s[i, j] = math.inf
-                    valid = pend[i, j, 2]
-                    got = True
-                ax_ = ay_ = 0.0
-                if fixes[i, j] > 0:
-                    ax_ = true_angle(fix_off[i, j, 0], d)
-                    ay_ = true_angle(fix_off[i, j, 1], d)
-            if got:  # bookkeeping: count, gaps, the age of the fix being replaced
-                nf = fixes[i, j]
-                if nf == 0:
-                    first_fix[i, j] = arrived
-                else:
-                    last = last_fix[i, j]
-                    max_gap[i, j] = max(max_gap[i, j], arrived - last)
-                    age_sum[i, j] += _age_integral(last, arrived, fix_valid[i, j])
-                    held[i, j] += arrived - last
-                last_fix[i, j] = arrived
-                fix_valid[i, j] = valid
-                fixes[i, j] = nf + 1
-            # estimate: low-pass filter on the held angle
-            fx = low_pass(filt[i, j, 0], ax_, kf[j])
-            fy = low_pass(filt[i, j, 1], ay_, kf[j])
-            filt[i, j, 0] = fx
-            filt[i, j, 1] = fy
-            # control: proportional on the angle, saturated, dive rate follows
-            ref = zdot0[j]
-            vx, vy, speed2 = saturate(
-                command(law[j], gain[j], fx, ref), command(law[j], gain[j], fy, ref), vmax[j]
-            )
-            zdot = dive_rate(model[j], speed2, ref)
-            # move_vehicles, stopping exactly at the bottom
-            avail = end_t - start
-            h, touchdown = step_to_bottom(d, bottom, zdot, avail)
-            s = noise[j] * (sqdt if h == dt else math.sqrt(h))
-            x += vx * h + s * g_process.standard_normal()
-            y += vy * h + s * g_process.standard_normal()
-            pos[i, j, 0] = x
-            pos[i, j, 1] = y
-            vel[i, j, 0] = vx
-            vel[i, j, 1] = vy
-            dive[i, j] = zdot
-            if touchdown:
-                # detect_landings
-                depth[i, j] = bottom
-                status[i, j] = LANDED
-                landing_time[i, j] = start + h
-                impact_speed[i, j] = math.sqrt(zdot * zdot + speed2)
-                if fixes[i, j] > 0:  # the last fix's age, held until touchdown
-                    age_sum[i, j] += _age_integral(last_fix[i, j], start + h, fix_valid[i, j])
-                    held[i, j] += start + h - last_fix[i, j]
-            else:
-                depth[i, j] = d + zdot * h
-                not_down += 1
-    if channel:
-        # deliver_fixes: the shared channel's events inside this step
-        channel_step(
-            t, dt, cc, target, clock_off, clock_drift, prev_pos, pos, prev_depth, depth,
-            prev_ship, ship, status, fl, fl_stage, fl_col, fl_count, fl_head, ch_f, ch_i,
-            slot_next, pend_s, pend, awaiting, lost, collided, lat_sum, lat_n, g_chan,
-        )  # fmt: skip
-    return not_down
+    """Advance every vehicle from step ``k0`` until all are down or step ``k_end``, in place.
 
-
-@njit(nogil=True, cache=True)
-def _rollout_kernel(k0, max_steps, args):
-    """Step from ``k0`` until every vehicle is down or ``max_steps``; return the step reached."""
+    One step is the table of contents of the engine: move_ship, then for each
+    vehicle deliver_fix, estimate, control, move_vehicles (with landing), then
+    the channel's events. Returns the step reached. The time loop sits inside
+    the compiled function, so a rollout costs one call and ``step`` is
+    ``k_end = k0 + 1``.
+    """
     k = k0
-    while k < max_steps:
-        falling = _step_kernel(k, *args)
+    while k < k_end:
+        t = k * dt
+        end_t = t + dt
+        n, v = depth.shape
+        sqdt = math.sqrt(dt)
+        # move_ship: along its track, with Ornstein-Uhlenbeck station-keeping wander
+        # (no draws when the ship holds station exactly: its stream is its own)
+        a = math.exp(-dt / ship_p[1])
+        b = ship_p[0] * math.sqrt(1.0 - a * a)
+        moving = b > 0.0 or track_s.shape[0] > 1
+        if moving:
+            for i in range(n):
+                for ax in range(2):
+                    prev_ship[i, ax] = ship[i, ax]
+                    if b > 0.0:
+                        wander[i, ax] = a * wander[i, ax] + b * g_ship.standard_normal()
+                    ship[i, ax] = _track_at(track_m, track_s, end_t, ax) + wander[i, ax]
+        channel = timing != 0
+        not_down = 0
+        for i in range(n):
+            for j in range(v):
+                st = status[i, j]
+                if st == PENDING:
+                    if drop[j] >= end_t:
+                        not_down += 1
+                        continue
+                    status[i, j] = FALLING
+                    start = max(t, drop[j])
+                elif st != FALLING:
+                    if channel:
+                        prev_pos[i, j, 0] = pos[i, j, 0]
+                        prev_pos[i, j, 1] = pos[i, j, 1]
+                        prev_depth[i, j] = depth[i, j]
+                    continue
+                else:
+                    start = t
+                d = depth[i, j]
+                x = pos[i, j, 0]
+                y = pos[i, j, 1]
+                if channel:
+                    prev_pos[i, j, 0] = x
+                    prev_pos[i, j, 1] = y
+                    prev_depth[i, j] = d
+                # deliver_fix
+                got = False
+                valid = 0.0
+                arrived = start
+                if timing == 0:
+                    # thesis sample-and-hold: the true angle from the ship, plus bearing noise
+                    mx = meas[i, j, 0]
+                    my = meas[i, j, 1]
+                    if start >= next_fix[i, j]:
+                        mx = true_angle(x - prev_ship[i, 0], d) + sa * g_meas.standard_normal()
+                        my = true_angle(y - prev_ship[i, 1], d) + sa * g_meas.standard_normal()
+                        meas[i, j, 0] = mx
+                        meas[i, j, 1] = my
+                        next_fix[i, j] = thesis_next_fix(start, d, c)
+                        valid = start
+                        got = True
+                    # the angle seen from above the target (the same angle when the ship is there)
+                    ax_ = mx if prev_ship[i, 0] == target[j, 0] else true_angle(
+                        prev_ship[i, 0] - target[j, 0] + d * math.tan(mx), d)
+                    ay_ = my if prev_ship[i, 1] == target[j, 1] else true_angle(
+                        prev_ship[i, 1] - target[j, 1] + d * math.tan(my), d)
+                else:
+                    if pend_s[i, j] <= start:  # used from this step; counted at its arrival
+                        fix_off[i, j, 0] = pend[i, j, 0]
+                        fix_off[i, j, 1] = pend[i, j, 1]
+                        arrived = pend_s[i, j]
+                        pend_s[i, j] = math.inf
+                        valid = pend[i, j, 2]
+                        got = True
+                    ax_ = ay_ = 0.0
+                    if fixes[i, j] > 0:
+                        ax_ = true_angle(fix_off[i, j, 0], d)
+                        ay_ = true_angle(fix_off[i, j, 1], d)
+                if got:  # bookkeeping: count, gaps, the age of the fix being replaced
+                    nf = fixes[i, j]
+                    if nf == 0:
+                        first_fix[i, j] = arrived
+                    else:
+                        last = last_fix[i, j]
+                        max_gap[i, j] = max(max_gap[i, j], arrived - last)
+                        age_sum[i, j] += _age_integral(last, arrived, fix_valid[i, j])
+                        held[i, j] += arrived - last
+                    last_fix[i, j] = arrived
+                    fix_valid[i, j] = valid
+                    fixes[i, j] = nf + 1
+                # estimate: low-pass filter on the held angle
+                fx = low_pass(filt[i, j, 0], ax_, kf[j])
+                fy = low_pass(filt[i, j, 1], ay_, kf[j])
+                filt[i, j, 0] = fx
+                filt[i, j, 1] = fy
+                # control: proportional on the angle, saturated, dive rate follows
+                ref = zdot0[j]
+                vx, vy, speed2 = saturate(
+                    command(law[j], gain[j], fx, ref), command(law[j], gain[j], fy, ref), vmax[j]
+                )
+                zdot = dive_rate(model[j], speed2, ref)
+                # move_vehicles, stopping exactly at the bottom
+                avail = end_t - start
+                h, touchdown = step_to_bottom(d, bottom, zdot, avail)
+                s = noise[j] * (sqdt if h == dt else math.sqrt(h))
+                x += vx * h + s * g_process.standard_normal()
+                y += vy * h + s * g_process.standard_normal()
+                pos[i, j, 0] = x
+                pos[i, j, 1] = y
+                vel[i, j, 0] = vx
+                vel[i, j, 1] = vy
+                dive[i, j] = zdot
+                if touchdown:
+                    # detect_landings
+                    depth[i, j] = bottom
+                    status[i, j] = LANDED
+                    landing_time[i, j] = start + h
+                    impact_speed[i, j] = math.sqrt(zdot * zdot + speed2)
+                    if fixes[i, j] > 0:  # the last fix's age, held until touchdown
+                        age_sum[i, j] += _age_integral(last_fix[i, j], start + h, fix_valid[i, j])
+                        held[i, j] += start + h - last_fix[i, j]
+                else:
+                    depth[i, j] = d + zdot * h
+                    not_down += 1
+        if channel:
+            # deliver_fixes: the shared channel's events inside this step
+            channel_step(
+                t, dt, cc, target, clock_off, clock_drift, prev_pos, pos, prev_depth, depth,
+                prev_ship, ship, status, fl, fl_stage, fl_col, fl_count, fl_head, ch_f, ch_i,
+                slot_next, pend_s, pend, awaiting, lost, collided, lat_sum, lat_n, g_chan,
+            )  # fmt: skip
         k += 1
-        if falling == 0:
+        if not_down == 0:
             break
     return k
 
@@ -442,9 +442,13 @@ def step(state: FleetState, params: Params, streams: Streams) -> tuple[FleetStat
     vehicles that touched down during this step.
     """
     new = state.copy()
-    _step_kernel(state.step, *_kernel_args(params, new, streams))
+    _advance(state.step, state.step + 1, *_kernel_args(params, new, streams))
     landed = (new.status == LANDED) & (state.status != LANDED)
     return replace(new, step=state.step + 1), {"landed": landed}
+
+
+def _all_down(status: np.ndarray) -> bool:
+    return not np.any((status == FALLING) | (status == PENDING))
 
 
 class Sink(Protocol):
@@ -476,17 +480,16 @@ def rollout(
     state = initial_state(params, trials, streams)
     args = _kernel_args(params, state, streams)
     if sink is None:
-        k = _rollout_kernel(0, params.max_steps, args)
+        k = _advance(0, params.max_steps, *args)
     else:
         rows = np.asarray(rows, dtype=np.int64)
         ids = first_trial + rows
         sink.snapshot(0.0, ids, state.take(rows))
         k = 0
         while k < params.max_steps:
-            falling = _step_kernel(k, *args)
-            k += 1
+            k = _advance(k, k + 1, *args)
             sink.snapshot(k * params.dt_s, ids, state.take(rows))
-            if falling == 0:
+            if _all_down(state.status):
                 break
     state.status[(state.status == FALLING) | (state.status == PENDING)] = TIMED_OUT
     return replace(state, step=int(k))
