@@ -45,54 +45,40 @@ PING_LINE_S = 1.0
 
 STATE_FIELDS = ("x_m", "y_m", "depth_m", "offset_x_m", "offset_y_m", "est_offset_x_m",
                 "est_offset_y_m", "fix_age_s", "dive_rate_mps", "cmd_vx_mps", "cmd_vy_mps")  # fmt: skip
-VEHICLE_STATES_SCHEMA = {
-    "title": "fleet.VehicleStates",
-    "description": "The falling vehicles of one trial at one time (SI units; offsets from targets).",
-    "type": "object",
-    "properties": {
-        "time_s": {"type": "number"},
-        "trial": {"type": "integer"},
-        "vehicles": {
-            "type": "array",
-            "items": {
-                "type": "object",
-                "properties": {
-                    "vehicle": {"type": "integer"},
-                    "group": {"type": "string"},
-                    **{k: {"type": ["number", "null"]} for k in STATE_FIELDS},
-                },
-                "required": ["vehicle"],
-            },
+
+
+def _bundle_schema(title: str, description: str, head: dict, key: str, items: dict, required: list) -> dict:
+    """JSON Schema of a message holding ``head`` fields and a list ``key`` of records."""
+    return {
+        "title": title,
+        "description": description,
+        "type": "object",
+        "properties": {
+            **head,
+            key: {"type": "array", "items": {"type": "object", "properties": items, "required": required}},
         },
-    },
-    "required": ["time_s", "trial", "vehicles"],
-}
-EVENTS_SCHEMA = {
-    "title": "fleet.Events",
-    "description": "Discrete events at one time: fixes delivered, landings (later: collisions, lost replies).",
-    "type": "object",
-    "properties": {
-        "time_s": {"type": "number"},
-        "events": {
-            "type": "array",
-            "items": {
-                "type": "object",
-                "properties": {
-                    "time_s": {"type": "number"},
-                    "trial": {"type": "integer"},
-                    "vehicle": {"type": "integer"},
-                    "kind": {"type": "string"},
-                    "slant_range_m": {"type": "number"},
-                    "x_m": {"type": "number"},
-                    "y_m": {"type": "number"},
-                    "depth_m": {"type": "number"},
-                },
-                "required": ["time_s", "trial", "vehicle", "kind"],
-            },
-        },
-    },
-    "required": ["time_s", "events"],
-}
+        "required": [*head, key],
+    }
+
+
+_NUM, _INT, _STR = {"type": "number"}, {"type": "integer"}, {"type": "string"}
+VEHICLE_STATES_SCHEMA = _bundle_schema(
+    "fleet.VehicleStates",
+    "The falling vehicles of one trial at one time (SI units; offsets from targets).",
+    {"time_s": _NUM, "trial": _INT},
+    "vehicles",
+    {"vehicle": _INT, "group": _STR, **{k: {"type": ["number", "null"]} for k in STATE_FIELDS}},
+    ["vehicle"],
+)
+EVENTS_SCHEMA = _bundle_schema(
+    "fleet.Events",
+    "Discrete events at one time: fixes delivered, landings, replies lost or collided.",
+    {"time_s": _NUM},
+    "events",
+    {"time_s": _NUM, "trial": _INT, "vehicle": _INT, "kind": _STR, "slant_range_m": _NUM,
+     "x_m": _NUM, "y_m": _NUM, "depth_m": _NUM},  # fmt: skip
+    ["time_s", "trial", "vehicle", "kind"],
+)
 
 
 def foxglove_schema(name: str) -> dict:

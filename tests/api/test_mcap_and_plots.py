@@ -37,20 +37,21 @@ def _messages(path):
         yield from make_reader(f).iter_messages(log_time_order=False)
 
 
-def test_every_foxglove_message_validates_against_its_published_schema(run_dir):
+def test_every_message_validates_against_its_schema(run_dir):
+    """foxglove.* against Foxglove's published schemas; fleet.* against the ones the file carries."""
     validators = {}
     seen = set()
     for schema, channel, message in _messages(run_dir / "run.mcap"):
-        if not schema.name.startswith("foxglove."):
-            continue
-        name = schema.name.removeprefix("foxglove.")
-        if name not in validators:
-            published = foxglove_schema(name)
-            assert json.loads(schema.data) == published  # the file carries the published text
-            validators[name] = jsonschema.validators.validator_for(published)(published)
-        validators[name].validate(json.loads(message.data))
-        seen.add(channel.topic)
+        if schema.name not in validators:
+            carried = json.loads(schema.data)
+            if schema.name.startswith("foxglove."):  # the file carries the published text
+                assert carried == foxglove_schema(schema.name.removeprefix("foxglove."))
+            validators[schema.name] = jsonschema.validators.validator_for(carried)(carried)
+        validators[schema.name].validate(json.loads(message.data))
+        if schema.name.startswith("foxglove."):
+            seen.add(channel.topic)
     assert seen == {"/tf", "/scene", "/acoustics", "/log"}
+    assert {"fleet.VehicleStates", "fleet.Events"} <= set(validators)
 
 
 def test_mcap_is_indexed_and_in_log_time_order(run_dir):
