@@ -50,6 +50,7 @@ STREAM_MEASUREMENT = 1  # USBL bearing noise (thesis_hold)
 STREAM_SHIP = 2  # ship station-keeping wander
 STREAM_CHANNEL = 3  # USBL measurement, loss and outliers on the shared channel
 STREAM_CLOCK = 4  # vehicle clock offsets and drifts
+STREAM_LANDING = 5  # legs failing to deploy
 
 #: Default limit on simulated time, as a multiple of the slowest nominal
 #: descent time D / zdot, when the scenario gives none.

@@ -46,6 +46,7 @@ from fleet.acoustics.usbl import thesis_next_fix, true_angle
 from fleet.deployment import build_plan
 from fleet.guidance import LAW_CODES
 from fleet.guidance.control import command, filter_coefficient, low_pass, saturate
+from fleet.ocean.seafloor import build_heightfield, floor_depth
 from fleet.rng import blocks, stream
 from fleet.scenario.schema import Scenario
 from fleet.state import FALLING, LANDED, PENDING, TIMED_OUT, FleetState
@@ -81,6 +82,12 @@ class Params(NamedTuple):
     clock: np.ndarray  # (3,) drift (1/s, fraction), random sign (0/1), sync offset sigma (s)
     cc: np.ndarray  # channel constants (fleet.acoustics.channel.CC_*)
     inflight: int  # replies one vehicle can have in flight
+    floor_grid: np.ndarray  # (ny, nx) seafloor depth (m); (1, 1) when flat
+    floor_geo: np.ndarray  # (3,) x0, y0, dx of the grid; dx = 0 when flat
+    legs: np.ndarray  # (v,) bool, body with legs
+    legs_max_slope_deg: np.ndarray  # (v,)
+    leg_failure_p: np.ndarray  # (v,)
+    mass_kg: np.ndarray  # (v,)
 
 
 TIMING_THESIS, TIMING_TWO_WAY, TIMING_ONE_WAY = 0, 1, 2
@@ -110,6 +117,8 @@ def build_params(scenario: Scenario) -> Params:
     far = usbl.max_range_m if math.isfinite(usbl.max_range_m) else 1.5 * reach
     timeout = nav.timeout_s or 2 * far / scenario.ocean.sound_speed_mps + nav.turnaround_s + nav.pulse_s
     clock = nav.clock
+    floor = build_heightfield(scenario.ocean.seafloor, scenario.ocean.depth_m)
+    bodies = [g.body for g in scenario.fleet.values() for _ in range(g.count)]
     return Params(
         dt_s=dt,
         bottom_m=scenario.ocean.depth_m,
@@ -139,6 +148,12 @@ def build_params(scenario: Scenario) -> Params:
             clock.sync_offset_sigma_s,
         ]),  # fmt: skip
         cc=channel_constants(scenario, usbl, timeout),
+        floor_grid=np.full((1, 1), scenario.ocean.depth_m) if floor is None else floor.depth_m,
+        floor_geo=np.zeros(3) if floor is None else np.array([floor.x0, floor.y0, floor.dx]),
+        legs=np.array([b.kind == "lander_legs" for b in bodies]),
+        legs_max_slope_deg=np.array([b.legs_max_slope_deg for b in bodies]),
+        leg_failure_p=np.array([b.leg_failure_probability for b in bodies]),
+        mass_kg=np.array([b.mass_kg for b in bodies]),
         inflight=inflight_capacity(far / scenario.ocean.sound_speed_mps, _shortest_cycle(scenario)),
     )
 
@@ -175,7 +190,7 @@ def _age_integral(since, until, valid):
 @njit(nogil=True, cache=True)
 def _advance(
     k0, k_end, dt, bottom, c, sa, timing, model, law, zdot0, gain, kf, vmax, noise, target, drop,
-    track_m, track_s, ship_p, cc,
+    track_m, track_s, ship_p, cc, floor_grid, floor_geo,
     pos, depth, prev_pos, prev_depth, meas, filt, vel, dive, next_fix, fix_off, fix_valid,
     pend_s, pend, awaiting, fixes, first_fix, last_fix, max_gap, age_sum, held, lat_sum,
     lat_n, lost, collided, clock_off, clock_drift, slot_next, fl, fl_stage, fl_col, fl_count,
@@ -209,6 +224,7 @@ def _advance(
                         wander[i, ax] = a * wander[i, ax] + b * g_ship.standard_normal()
                     ship[i, ax] = _track_at(track_m, track_s, end_t, ax) + wander[i, ax]
         channel = timing != 0
+        terrain = floor_geo[2] > 0.0
         not_down = 0
         for i in range(n):
             for j in range(v):
@@ -292,7 +308,8 @@ def _advance(
                 zdot = dive_rate(model[j], speed2, ref)
                 # move_vehicles, stopping exactly at the bottom
                 avail = end_t - start
-                h, touchdown = step_to_bottom(d, bottom, zdot, avail)
+                here = floor_depth(floor_grid, floor_geo, x, y) if terrain else bottom
+                h, touchdown = step_to_bottom(d, here, zdot, avail)
                 s = noise[j] * (sqdt if h == dt else math.sqrt(h))
                 x += vx * h + s * g_process.standard_normal()
                 y += vy * h + s * g_process.standard_normal()
@@ -302,8 +319,8 @@ def _advance(
                 vel[i, j, 1] = vy
                 dive[i, j] = zdot
                 if touchdown:
-                    # detect_landings
-                    depth[i, j] = bottom
+                    # detect_landings: on the seafloor where the body touches it
+                    depth[i, j] = floor_depth(floor_grid, floor_geo, x, y) if terrain else bottom
                     status[i, j] = LANDED
                     landing_time[i, j] = start + h
                     impact_speed[i, j] = math.sqrt(zdot * zdot + speed2)
@@ -341,7 +358,7 @@ def _kernel_args(params: Params, state: FleetState, streams: Streams) -> tuple:
     return (
         p.dt_s, p.bottom_m, p.sound_speed_mps, p.bearing_sigma_rad, p.timing,
         p.model, p.law, p.nominal_dive_mps, p.gain, p.kf, p.vmax_mps, p.noise_mps,
-        p.target_m, p.drop_s, p.track_m, p.track_s, p.ship, p.cc,
+        p.target_m, p.drop_s, p.track_m, p.track_s, p.ship, p.cc, p.floor_grid, p.floor_geo,
         *(getattr(state, name) for name in _STATE_ARGS),
         streams.process, streams.measurement, streams.ship, streams.channel,
     )  # fmt: skip
@@ -356,6 +373,7 @@ class Streams:
     ship: np.random.Generator
     channel: np.random.Generator
     clock: np.random.Generator
+    landing: np.random.Generator
 
     @classmethod
     def for_block(cls, seed: int, block: int, *prefix: int) -> Streams:
@@ -365,6 +383,7 @@ class Streams:
             ship=stream(seed, block, C.STREAM_SHIP, *prefix),
             channel=stream(seed, block, C.STREAM_CHANNEL, *prefix),
             clock=stream(seed, block, C.STREAM_CLOCK, *prefix),
+            landing=stream(seed, block, C.STREAM_LANDING, *prefix),
         )
 
 
@@ -432,6 +451,7 @@ def initial_state(params: Params, trials: int, streams: Streams) -> FleetState:
         wander_m=wander,
         ch_f=ch_f,
         ch_i=np.zeros((n, N_CHI), dtype=np.int64),
+        legs_failed=streams.landing.random((n, v)) < p.leg_failure_p,
     )
 
 

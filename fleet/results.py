@@ -16,6 +16,7 @@ import numpy as np
 
 from fleet.acoustics.channel import CH_BUSY
 from fleet.engine import Params
+from fleet.ocean.seafloor import Heightfield
 from fleet.scenario import Scenario, scenario_sha256
 from fleet.scoring import placement_summary
 from fleet.state import LANDED, FleetState
@@ -27,6 +28,7 @@ LANDING_COLUMNS = (
     "trial", "vehicle", "group", "target_x_m", "target_y_m", "x_m", "y_m",
     "error_x_m", "error_y_m", "error_m", "drop_time_s", "landing_time_s", "descent_time_s",
     "impact_speed_mps", "fixes", "mean_fix_interval_s", "max_fix_interval_s", "mean_fix_age_s",
+    "seafloor_depth_m", "slope_deg", "tilt_deg", "upright", "legs_deployed", "impact_energy_j",
     "replies_lost", "replies_collided", "landed",
 )  # fmt: skip
 
@@ -63,7 +65,22 @@ class Results:
         with np.errstate(invalid="ignore", divide="ignore"):
             interval = np.where(s.fixes >= 2, (s.last_fix_s - s.first_fix_s) / (s.fixes - 1), np.nan)
             age = np.where(s.held_s > 0, s.age_sum_s / s.held_s, np.nan)
+        # landing contact: the slope under the body; legs level it up to their limit
+        p = self.params
+        if p.floor_geo[2] > 0:
+            floor = Heightfield(p.floor_geo[0], p.floor_geo[1], p.floor_geo[2], p.floor_grid)
+            slope = floor.slope_deg_at(s.pos_m[..., 0], s.pos_m[..., 1])
+        else:
+            slope = np.zeros(s.depth_m.shape)
+        legs = p.legs & ~s.legs_failed
+        tilt = np.where(legs, np.maximum(0.0, slope - p.legs_max_slope_deg), slope)
+        landed = s.status == LANDED
         return {
+            "slope_deg": np.where(landed, slope, np.nan),
+            "tilt_deg": np.where(landed, tilt, np.nan),
+            "upright": landed & (tilt < self.scenario.scoring.max_tilt_deg),
+            "legs_deployed": landed & legs,
+            "impact_energy_j": 0.5 * p.mass_kg * s.impact_speed_mps**2,
             "drop_time_s": drop,
             "descent_time_s": s.landing_time_s - drop,
             "mean_fix_interval_s": interval,
@@ -106,6 +123,12 @@ class Results:
                     "mean_fix_interval_s": pv["mean_fix_interval_s"].ravel(),
                     "max_fix_interval_s": pv["max_fix_interval_s"].ravel(),
                     "mean_fix_age_s": pv["mean_fix_age_s"].ravel(),
+                    "seafloor_depth_m": np.where(s.status == LANDED, s.depth_m, np.nan).ravel(),
+                    "slope_deg": pv["slope_deg"].ravel(),
+                    "tilt_deg": pv["tilt_deg"].ravel(),
+                    "upright": pv["upright"].ravel(),
+                    "legs_deployed": pv["legs_deployed"].ravel(),
+                    "impact_energy_j": pv["impact_energy_j"].ravel(),
                     "replies_lost": s.lost.ravel(),
                     "replies_collided": s.collided.ravel(),
                     "landed": (s.status == LANDED).ravel(),
@@ -138,6 +161,8 @@ class Results:
             interval = pv["mean_fix_interval_s"]
             out["mean_descent_time_s"] = _mean(pv["descent_time_s"][landed])
             out["mean_impact_speed_mps"] = _mean(s.impact_speed_mps[landed])
+            out["mean_impact_energy_j"] = _mean(pv["impact_energy_j"][landed])
+            out["p_upright"] = float(pv["upright"].sum() / landed.size) if landed.size else math.nan
             out["mean_fixes"] = _mean(s.fixes.astype(float))
             out["mean_fix_interval_s"] = _mean(interval[np.isfinite(interval)])
             out["max_fix_interval_s"] = float(np.nanmax(pv["max_fix_interval_s"])) if np.isfinite(interval).any() else math.nan

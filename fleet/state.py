@@ -44,7 +44,9 @@ class FleetState:
     Trials:
         ship_m, prev_ship_m (n, 2): true ship position at the step's end and start (m).
         wander_m (n, 2): station-keeping wander (m).
-        ch_f (n, 8), ch_i (n, 3): the channel's state (see fleet.acoustics.channel).
+        ch_f (n, 6), ch_i (n, 3): the channel's state (see fleet.acoustics.channel).
+    Landing:
+        legs_failed (n, v) bool: the legs will not deploy (drawn when the block starts).
     """
 
     step: int
@@ -88,6 +90,7 @@ class FleetState:
     wander_m: np.ndarray
     ch_f: np.ndarray
     ch_i: np.ndarray
+    legs_failed: np.ndarray
 
     def _map_arrays(self, fn) -> FleetState:
         return replace(

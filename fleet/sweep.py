@@ -69,7 +69,7 @@ def build_cells(sweep: Sweep, sweep_path: str | Path) -> list[Cell]:
         data["trials"] = sweep.trials
         data["seed"] = sweep.seed
         try:
-            sc = validate_data(Scenario, data, str(base_path), base_lines, touched)
+            sc = validate_data(Scenario, data, str(base_path), base_lines, touched, base_dir=base_path.parent)
         except InputError as err:
             raise InputError(
                 str(sweep_path), None, err.field, f"{err.message} in cell {i} {values}"

@@ -38,8 +38,8 @@ from fleet.scenario import Scenario
 
 IDENTITY = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
 FOXGLOVE = ("FrameTransforms", "SceneUpdate", "Log")
-#: Seafloor triangle grid: cells per side (2 triangles each).
-FLOOR_CELLS = 16
+#: Seafloor triangle grid: at most this many cells per side (2 triangles each).
+FLOOR_CELLS = 48
 #: Lifetime of the ship-to-vehicle line drawn for a fix (s).
 PING_LINE_S = 1.0
 
@@ -126,15 +126,17 @@ def _cylinder(x, y, z, diameter, length, color) -> dict:
     }  # fmt: skip
 
 
-def _floor(depth_m: float, half_m: float) -> dict:
-    """A flat seafloor as FLOOR_CELLS^2 x 2 triangles (bathymetry arrives with issue 6)."""
-    g = np.linspace(-half_m, half_m, FLOOR_CELLS + 1)
-    pts = []
-    for i in range(FLOOR_CELLS):
-        for j in range(FLOOR_CELLS):
-            a, b, c, d = (g[i], g[j]), (g[i + 1], g[j]), (g[i + 1], g[j + 1]), (g[i], g[j + 1])
-            for p in (a, b, c, a, c, d):
-                pts.append({"x": float(p[0]), "y": float(p[1]), "z": -depth_m})
+def _floor(scenario: Scenario, half_m: float) -> dict:
+    """The seafloor as a triangle list: the bathymetry's mesh decimated to FLOOR_CELLS a side."""
+    from fleet.ocean.seafloor import Heightfield, build_heightfield
+
+    depth = scenario.ocean.depth_m
+    field = build_heightfield(scenario.ocean.seafloor, depth)
+    if field is None:  # flat: a plain square around the deployment
+        g = np.linspace(-half_m, half_m, FLOOR_CELLS + 1)
+        field = Heightfield(-half_m, -half_m, float(g[1] - g[0]), np.full((g.size, g.size), depth))
+    mesh = field.to_mesh(max_cells=FLOOR_CELLS)
+    pts = [{"x": float(x), "y": float(y), "z": float(z)} for x, y, z in mesh.vertices[mesh.faces.ravel()]]
     return {"pose": _pose(), "points": pts, "color": _color(0.55, 0.45, 0.3, 0.9), "colors": [], "indices": []}
 
 
@@ -165,7 +167,7 @@ def write_mcap(path: str | Path, scenario: Scenario, trajectories, events) -> di
     add(0.0, "/tf", {"transforms": [{"timestamp": _stamp(0.0), "parent_frame_id": "world", "child_frame_id": "ship",
                      "translation": {"x": 0.0, "y": 0.0, "z": 0.0}, "rotation": IDENTITY}]})  # fmt: skip
     scene = [
-        _entity(0.0, "world", "seafloor", triangles=[_floor(depth, half)]),
+        _entity(0.0, "world", "seafloor", triangles=[_floor(scenario, half)]),
         _entity(0.0, "world", "targets", cylinders=[
             _cylinder(tx, ty, -depth + 0.5, 2 * scenario.scoring.tolerance_m, 1.0, _color(0.1, 0.8, 0.2, 0.5))
             for tx, ty in np.unique(plan.target_m, axis=0)]),

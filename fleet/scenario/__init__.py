@@ -58,13 +58,17 @@ def validate_data(
     source: str,
     lines: dict[tuple, int] | None = None,
     overridden: set[tuple] = frozenset(),
+    base_dir: str | Path | None = None,
 ) -> Any:
-    """Validate plain data into ``model``; raise a one-line InputError."""
+    """Validate plain data into ``model``; raise a one-line InputError.
+
+    ``base_dir``: where relative file paths in the data are resolved from.
+    """
     lines = lines or {(): 1}
     if not isinstance(data, dict):
         raise InputError(source, 1, "(root)", "expected a mapping at the top level")
     try:
-        return model.model_validate(data)
+        return model.model_validate(data, context={"base_dir": base_dir})
     except ValidationError as exc:
         raise format_validation_error(exc, source, lines, overridden) from None
 
@@ -81,7 +85,7 @@ def load_scenario(
     source = str(path)
     data, lines = read_yaml(path)
     data, touched = apply_overrides(data, overrides, source)
-    return validate_data(Scenario, data, source, lines, touched)
+    return validate_data(Scenario, data, source, lines, touched, base_dir=Path(path).parent)
 
 
 def scenario_sha256(scenario: Scenario) -> str:

@@ -7,9 +7,18 @@ from the sea surface; the ship is at the origin above the targets.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    Strict,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from fleet import constants as C
 
@@ -61,6 +70,46 @@ class CurrentConfig(_Strict):
     )
 
 
+class SeafloorConfig(_Strict):
+    kind: Literal["flat", "plane", "fractal", "grid", "mesh"] = Field(
+        "flat", description="Seafloor: flat, plane, fractal (seeded), grid (.npy/.csv) or mesh (STL/PLY/OBJ/GLB)."
+    )
+    slope_deg: Annotated[float, Field(ge=0.0, lt=80.0)] = Field(0.0, description="plane: slope (degrees).")
+    azimuth_deg: float = Field(0.0, description="plane: direction the slope descends towards (degrees from north).")
+    rms_height_m: NonNegFloat = Field(1.0, description="fractal: RMS height of the terrain (m).")
+    correlation_length_m: PositiveFloat = Field(50.0, description="fractal: Gaussian correlation length (m).")
+    seed: int = Field(0, ge=0, description="fractal: seed of the terrain (the same terrain in every trial).")
+    extent_m: PositiveFloat = Field(1000.0, description="plane/fractal: half-width of the generated grid (m).")
+    resolution_m: PositiveFloat = Field(2.0, description="plane/fractal: grid spacing (m).")
+    file: str | None = Field(None, description="grid/mesh: the file, relative to the scenario file.")
+    spacing_m: PositiveFloat = Field(2.0, description="grid: spacing of the file's heights; mesh: sampling (m).")
+    origin_m: Point2 = Field((0.0, 0.0), description="grid: position of element [0, 0] (m).")
+
+    @field_validator("file")
+    @classmethod
+    def _resolve(cls, v: str | None, info: ValidationInfo) -> str | None:
+        if v is None:
+            return v
+        base = (info.context or {}).get("base_dir")
+        p = Path(v) if base is None or Path(v).is_absolute() else Path(base) / v
+        if not p.is_file():
+            raise ValueError(f"file not found: {p}")
+        return str(p.resolve())
+
+    @model_validator(mode="after")
+    def _check_file(self) -> SeafloorConfig:
+        from fleet.ocean.seafloor import load_grid, load_mesh
+
+        if self.kind in ("grid", "mesh"):
+            if self.file is None:
+                raise ValueError(f"a {self.kind} seafloor needs a file")
+            if self.kind == "grid":
+                load_grid(self.file)
+            else:
+                load_mesh(self.file)
+        return self
+
+
 class OceanConfig(_Strict):
     depth_m: PositiveFloat = Field(4000.0, description="Water depth D at the site (m).")
     sound_speed_mps: PositiveFloat = Field(
@@ -69,6 +118,7 @@ class OceanConfig(_Strict):
     current: CurrentConfig = Field(
         default_factory=CurrentConfig, description="Ocean current model."
     )
+    seafloor: SeafloorConfig = Field(default_factory=SeafloorConfig, description="Bathymetry.")
 
 
 #: an (x, y) pair in metres; YAML lists are accepted for the tuple
@@ -244,6 +294,23 @@ class ControlConfig(_Strict):
     )
 
 
+class BodyConfig(_Strict):
+    kind: Literal["glider", "lander_legs", "lander"] = Field(
+        "glider",
+        description=(
+            "Body: the study's glider (MODELS.md 3.3), a lander frame with legs (folded in "
+            "descent, deployed on landing), or a plain lander without legs."
+        ),
+    )
+    mass_kg: PositiveFloat = Field(7.96, description="Mass (kg; the prototype as built: 7.96 kg).")
+    legs_max_slope_deg: Annotated[float, Field(ge=0.0, le=60.0)] = Field(
+        25.0, description="lander_legs: steepest slope the legs level the frame on (degrees)."
+    )
+    leg_failure_probability: Annotated[float, Field(ge=0.0, le=1.0)] = Field(
+        0.0, description="lander_legs: probability the legs fail to deploy."
+    )
+
+
 class GroupConfig(_Strict):
     count: int = Field(1, ge=1, le=100_000, description="Number of identical vehicles.")
     model: Literal["basic", "extended", "passive"] = Field(
@@ -272,6 +339,7 @@ class GroupConfig(_Strict):
         ),
     )
     control: ControlConfig = Field(default_factory=ControlConfig, description="Guidance.")
+    body: BodyConfig = Field(default_factory=BodyConfig, description="The vehicle's body.")
 
     @model_validator(mode="after")
     def _check_model(self) -> GroupConfig:
@@ -293,6 +361,9 @@ class GroupConfig(_Strict):
 class ScoringConfig(_Strict):
     tolerance_m: PositiveFloat = Field(
         5.0, description="Radius around the target counted as a success (m)."
+    )
+    max_tilt_deg: Annotated[float, Field(gt=0.0, le=90.0)] = Field(
+        10.0, description="A landed body tilted less than this is upright (degrees)."
     )
 
 

@@ -46,6 +46,8 @@ def step_to_bottom(
     bottom instead of overshooting it.
     """
     remaining = bottom_m - depth_m
+    if remaining <= 0.0:  # the seafloor has risen to meet the vehicle (terrain)
+        return 0.0, True
     if zdot_mps * dt_s >= remaining:
         return remaining / zdot_mps, True
     return dt_s, False

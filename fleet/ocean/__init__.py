@@ -1,0 +1,1 @@
+"""The ocean: seafloor bathymetry (and, with issue 6, shared currents)."""

@@ -1,0 +1,37 @@
+# Passive landers free-falling 4000 m onto a 20 degree plane (descending
+# east), with legs rated for 25 degrees: they level the frame, so it lands upright.
+# scoring.max_tilt_deg is 10 degrees.
+schema_version: 1
+name: slope20-legs
+seed: 1
+trials: 500
+ocean:
+  depth_m: 4000.0
+  current:
+    kind: white
+    sigma_mps: 0.0
+  seafloor:
+    kind: plane
+    slope_deg: 20.0
+    azimuth_deg: 90.0
+    extent_m: 600.0
+    resolution_m: 5.0
+navigation:
+  timing: thesis_hold
+  bearing_sigma_deg: 0.0
+fleet:
+  lander:
+    count: 1
+    model: passive
+    dive_rate_mps: 1.0
+    sway_sigma_mps: 0.7905694150420949
+    control:
+      law: none
+    body:
+      kind: lander_legs
+      mass_kg: 120.0
+      legs_max_slope_deg: 25.0
+      leg_failure_probability: 0.0
+scoring:
+  tolerance_m: 50.0
+  max_tilt_deg: 10.0
