@@ -28,8 +28,8 @@ def simulate(
 
     ``trials`` and ``seed`` default to the scenario's. ``workers`` threads share
     the fixed blocks of trials; the result is bit-identical for any value.
-    ``log_trials`` lists trials to record step by step (``Results.trajectories``
-    and ``Results.events``, for MCAP logs and plots); they are the same trials,
+    ``log_trials`` lists trials to record step by step (``Results.log_trajectories``
+    and ``Results.log_events``, for MCAP logs and plots); they are the same trials,
     bit for bit, as in the run.
     """
     seed = scenario.seed if seed is None else int(seed)
@@ -46,5 +46,5 @@ def simulate(
     )  # fmt: skip
     res = Results(scenario=scenario, params=params, state=state, seed=seed)
     if recorder is not None:
-        res.trajectories, res.events = recorder.frames()
+        res.log_trajectories, res.log_events = recorder.frames()
     return res

@@ -113,7 +113,7 @@ def run(
         from fleet.io.mcap_log import write_mcap
 
         paths["mcap"] = Path(out) / "run.mcap"
-        write_mcap(paths["mcap"], sc, res.trajectories, res.events)
+        write_mcap(paths["mcap"], sc, res.log_trajectories, res.log_events)
     if plots:
         from fleet.io.plots import plot_run
 

@@ -49,8 +49,8 @@ class Results:
     state: FleetState
     seed: int
     #: step-by-step frames of the logged trials (see fleet.io.record), or None
-    trajectories: Any = field(default=None, repr=False)
-    events: Any = field(default=None, repr=False)
+    log_trajectories: Any = field(default=None, repr=False)
+    log_events: Any = field(default=None, repr=False)
     _landings: Any = field(default=None, repr=False)
     _summary: dict | None = field(default=None, repr=False)
 
@@ -192,10 +192,10 @@ class Results:
         out.mkdir(parents=True, exist_ok=True)
         paths = {"landings": out / "landings.parquet"}
         frames = {"landings": self.landings}
-        if self.trajectories is not None:
-            paths["trajectories"] = out / "log_trajectories.parquet"
-            paths["events"] = out / "log_events.parquet"
-            frames.update(trajectories=self.trajectories, events=self.events)
+        if self.log_trajectories is not None:
+            paths["log_trajectories"] = out / "log_trajectories.parquet"
+            paths["log_events"] = out / "log_events.parquet"
+            frames.update(log_trajectories=self.log_trajectories, log_events=self.log_events)
         for key, frame in frames.items():
             tmp = paths[key].with_suffix(".parquet.tmp")
             frame.to_parquet(tmp, index=False)

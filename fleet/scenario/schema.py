@@ -303,6 +303,14 @@ class BodyConfig(_Strict):
         ),
     )
     mass_kg: PositiveFloat = Field(7.96, description="Mass (kg; the prototype as built: 7.96 kg).")
+    length_m: PositiveFloat | None = Field(
+        None, description="glider: body length (default 0.7772 m); landers: frame height (default 0.6 m)."
+    )
+    diameter_m: PositiveFloat | None = Field(
+        None, description="Body diameter (glider default 0.127 m) or frame diameter (landers, default 1.0 m)."
+    )
+    span_m: PositiveFloat = Field(0.2985, description="glider: span at the fin tips (m).")
+    leg_length_m: PositiveFloat = Field(0.8, description="lander_legs: leg length (m).")
     legs_max_slope_deg: Annotated[float, Field(ge=0.0, le=60.0)] = Field(
         25.0, description="lander_legs: steepest slope the legs level the frame on (degrees)."
     )

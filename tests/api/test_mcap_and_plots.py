@@ -113,8 +113,8 @@ def test_bad_log_trials(tmp_path, bad):
 def test_api_recording_matches_step_by_step_engine():
     sc = fleet.load_scenario(BASE, overrides={"ocean.depth_m": 120.0})
     res = fleet.simulate(sc, trials=30, seed=2, log_trials=[7])
-    assert set(res.trajectories["trial"]) == {7}
-    final = res.trajectories.iloc[-1]
+    assert set(res.log_trajectories["trial"]) == {7}
+    final = res.log_trajectories.iloc[-1]
     assert final["depth_m"] == 120.0 and final["x_m"] == res.landings.loc[7, "x_m"]
 
 
@@ -124,4 +124,4 @@ def test_logging_does_not_change_results():
     plain = fleet.simulate(sc, trials=2100, seed=3, workers=2)
     logged = fleet.simulate(sc, trials=2100, seed=3, workers=2, log_trials=[5, 1500, 2099])
     pd.testing.assert_frame_equal(plain.landings, logged.landings, check_exact=True)
-    assert set(logged.trajectories["trial"]) == {5, 1500, 2099}
+    assert set(logged.log_trajectories["trial"]) == {5, 1500, 2099}
