@@ -51,6 +51,8 @@ STREAM_SHIP = 2  # ship station-keeping wander
 STREAM_CHANNEL = 3  # USBL measurement, loss and outliers on the shared channel
 STREAM_CLOCK = 4  # vehicle clock offsets and drifts
 STREAM_LANDING = 5  # legs failing to deploy
+STREAM_COLLISION = 6  # damage from contacts
+STREAM_BALLAST = 7  # each vehicle's own nominal dive rate
 
 #: Default limit on simulated time, as a multiple of the slowest nominal
 #: descent time D / zdot, when the scenario gives none.

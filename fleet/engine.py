@@ -43,6 +43,22 @@ from fleet.acoustics.channel import (
 )
 from fleet.acoustics.presets import clock_drift_ppm, resolve_usbl
 from fleet.acoustics.usbl import thesis_next_fix, true_angle
+from fleet.collisions import (
+    CAND_A,
+    CAND_A0,
+    CAND_A1,
+    CAND_B,
+    CAND_B0,
+    CAND_B1,
+    CAND_LANDED_A,
+    CAND_LANDED_B,
+    CAND_STEP,
+    CAND_TAU,
+    CAND_TRIAL,
+    N_CAND,
+    NarrowPhase,
+    broad_phase,
+)
 from fleet.deployment import build_plan
 from fleet.guidance import LAW_CODES
 from fleet.guidance.control import command, filter_coefficient, low_pass, saturate
@@ -51,6 +67,7 @@ from fleet.rng import blocks, stream
 from fleet.scenario.schema import Scenario
 from fleet.state import FALLING, LANDED, PENDING, TIMED_OUT, FleetState
 from fleet.vehicles import MODEL_CODES
+from fleet.vehicles.bodies import body_mesh, bounding_radius
 from fleet.vehicles.kinematic import dive_rate, step_to_bottom
 
 
@@ -88,6 +105,13 @@ class Params(NamedTuple):
     legs_max_slope_deg: np.ndarray  # (v,)
     leg_failure_p: np.ndarray  # (v,)
     mass_kg: np.ndarray  # (v,)
+    collide: bool  # check contacts
+    radius_m: np.ndarray  # (v,) bounding radius of each body
+    meshes: tuple  # distinct body meshes (trimesh), folded then deployed per group
+    mesh_folded: np.ndarray  # (v,) index into meshes in the water
+    mesh_deployed: np.ndarray  # (v,) index into meshes on the bottom
+    damage: np.ndarray  # (2,) damage on (0/1), damage speed (m/s)
+    dive_sigma_mps: np.ndarray  # (v,) spread of the nominal dive rate
 
 
 TIMING_THESIS, TIMING_TWO_WAY, TIMING_ONE_WAY = 0, 1, 2
@@ -119,6 +143,13 @@ def build_params(scenario: Scenario) -> Params:
     clock = nav.clock
     floor = build_heightfield(scenario.ocean.seafloor, scenario.ocean.depth_m)
     bodies = [g.body for g in scenario.fleet.values() for _ in range(g.count)]
+    meshes, folded, deployed = [], [], []
+    for g in scenario.fleet.values():
+        mf, md = body_mesh(g.body, deployed=False), body_mesh(g.body, deployed=True)
+        meshes += [mf, md]
+        folded += [len(meshes) - 2] * g.count
+        deployed += [len(meshes) - 1] * g.count
+    radius = [max(bounding_radius(meshes[a]), bounding_radius(meshes[b])) for a, b in zip(folded, deployed, strict=True)]
     return Params(
         dt_s=dt,
         bottom_m=scenario.ocean.depth_m,
@@ -154,6 +185,14 @@ def build_params(scenario: Scenario) -> Params:
         legs_max_slope_deg=np.array([b.legs_max_slope_deg for b in bodies]),
         leg_failure_p=np.array([b.leg_failure_probability for b in bodies]),
         mass_kg=np.array([b.mass_kg for b in bodies]),
+        collide=bool(scenario.collisions.enabled and len(bodies) > 1),
+        dive_sigma_mps=np.array([g.dive_rate_sigma_mps for g in scenario.fleet.values() for _ in range(g.count)]),
+        radius_m=np.asarray(radius, dtype=float),
+        meshes=tuple(meshes),
+        mesh_folded=np.asarray(folded),
+        mesh_deployed=np.asarray(deployed),
+        damage=np.array([1.0 if scenario.collisions.outcome == "damage" else 0.0,
+                         scenario.collisions.damage_speed_mps]),  # fmt: skip
         inflight=inflight_capacity(far / scenario.ocean.sound_speed_mps, _shortest_cycle(scenario)),
     )
 
@@ -189,13 +228,13 @@ def _age_integral(since, until, valid):
 
 @njit(nogil=True, cache=True)
 def _advance(
-    k0, k_end, dt, bottom, c, sa, timing, model, law, zdot0, gain, kf, vmax, noise, target, drop,
-    track_m, track_s, ship_p, cc, floor_grid, floor_geo,
+    k0, k_end, dt, bottom, c, sa, timing, model, law, gain, kf, vmax, noise, target, drop,
+    track_m, track_s, ship_p, cc, floor_grid, floor_geo, collide, damage_on, radius,
     pos, depth, prev_pos, prev_depth, meas, filt, vel, dive, next_fix, fix_off, fix_valid,
     pend_s, pend, awaiting, fixes, first_fix, last_fix, max_gap, age_sum, held, lat_sum,
     lat_n, lost, collided, clock_off, clock_drift, slot_next, fl, fl_stage, fl_col, fl_count,
     fl_head, status, landing_time, impact_speed, ship, prev_ship, wander,
-    ch_f, ch_i, g_process, g_meas, g_ship, g_chan,
+    ch_f, ch_i, damaged, nominal, order, cand, cand_n, g_process, g_meas, g_ship, g_chan,
 ):  # fmt: skip
     """Advance every vehicle from step ``k0`` until all are down or step ``k_end``, in place.
 
@@ -224,6 +263,7 @@ def _advance(
                         wander[i, ax] = a * wander[i, ax] + b * g_ship.standard_normal()
                     ship[i, ax] = _track_at(track_m, track_s, end_t, ax) + wander[i, ax]
         channel = timing != 0
+        track_prev = channel or collide  # keep the step's start positions
         terrain = floor_geo[2] > 0.0
         not_down = 0
         for i in range(n):
@@ -236,7 +276,7 @@ def _advance(
                     status[i, j] = FALLING
                     start = max(t, drop[j])
                 elif st != FALLING:
-                    if channel:
+                    if track_prev:
                         prev_pos[i, j, 0] = pos[i, j, 0]
                         prev_pos[i, j, 1] = pos[i, j, 1]
                         prev_depth[i, j] = depth[i, j]
@@ -246,7 +286,7 @@ def _advance(
                 d = depth[i, j]
                 x = pos[i, j, 0]
                 y = pos[i, j, 1]
-                if channel:
+                if track_prev:
                     prev_pos[i, j, 0] = x
                     prev_pos[i, j, 1] = y
                     prev_depth[i, j] = d
@@ -301,9 +341,10 @@ def _advance(
                 filt[i, j, 0] = fx
                 filt[i, j, 1] = fy
                 # control: proportional on the angle, saturated, dive rate follows
-                ref = zdot0[j]
+                ref = nominal[i, j]
+                lj = 0 if damaged[i, j] else law[j]  # a damaged glider no longer steers
                 vx, vy, speed2 = saturate(
-                    command(law[j], gain[j], fx, ref), command(law[j], gain[j], fy, ref), vmax[j]
+                    command(lj, gain[j], fx, ref), command(lj, gain[j], fy, ref), vmax[j]
                 )
                 zdot = dive_rate(model[j], speed2, ref)
                 # move_vehicles, stopping exactly at the bottom
@@ -338,6 +379,14 @@ def _advance(
                 slot_next, pend_s, pend, awaiting, lost, collided, lat_sum, lat_n, g_chan,
             )  # fmt: skip
         k += 1
+        if collide:  # detect_collisions: candidates are kept for Python's narrow phase
+            before = cand_n[0]
+            cand_n[0] = broad_phase(prev_pos, pos, prev_depth, depth, radius, status, landing_time,
+                                    t, k - 1, order, cand, before)  # fmt: skip
+            # back to Python at once when contacts act on the dynamics (damage), else when
+            # the buffer may not hold another step
+            if cand_n[0] > before and (damage_on or cand_n[0] > cand.shape[0] // 2):
+                break
         if not_down == 0:
             break
     return k
@@ -349,7 +398,7 @@ _STATE_ARGS = (
     "first_fix_s", "last_fix_s", "max_gap_s", "age_sum_s", "held_s", "lat_sum_s", "lat_n", "lost",
     "collided", "clock_off_s", "clock_drift", "slot_next_s", "fl", "fl_stage", "fl_col",
     "fl_count", "fl_head", "status", "landing_time_s", "impact_speed_mps", "ship_m",
-    "prev_ship_m", "wander_m", "ch_f", "ch_i",
+    "prev_ship_m", "wander_m", "ch_f", "ch_i", "damaged", "nominal_mps", "order", "cand", "cand_n",
 )  # fmt: skip
 
 
@@ -357,8 +406,9 @@ def _kernel_args(params: Params, state: FleetState, streams: Streams) -> tuple:
     p = params
     return (
         p.dt_s, p.bottom_m, p.sound_speed_mps, p.bearing_sigma_rad, p.timing,
-        p.model, p.law, p.nominal_dive_mps, p.gain, p.kf, p.vmax_mps, p.noise_mps,
+        p.model, p.law, p.gain, p.kf, p.vmax_mps, p.noise_mps,
         p.target_m, p.drop_s, p.track_m, p.track_s, p.ship, p.cc, p.floor_grid, p.floor_geo,
+        p.collide, p.damage[0] > 0, p.radius_m,
         *(getattr(state, name) for name in _STATE_ARGS),
         streams.process, streams.measurement, streams.ship, streams.channel,
     )  # fmt: skip
@@ -374,6 +424,8 @@ class Streams:
     channel: np.random.Generator
     clock: np.random.Generator
     landing: np.random.Generator
+    collision: np.random.Generator
+    ballast: np.random.Generator
 
     @classmethod
     def for_block(cls, seed: int, block: int, *prefix: int) -> Streams:
@@ -384,6 +436,8 @@ class Streams:
             channel=stream(seed, block, C.STREAM_CHANNEL, *prefix),
             clock=stream(seed, block, C.STREAM_CLOCK, *prefix),
             landing=stream(seed, block, C.STREAM_LANDING, *prefix),
+            collision=stream(seed, block, C.STREAM_COLLISION, *prefix),
+            ballast=stream(seed, block, C.STREAM_BALLAST, *prefix),
         )
 
 
@@ -452,7 +506,18 @@ def initial_state(params: Params, trials: int, streams: Streams) -> FleetState:
         ch_f=ch_f,
         ch_i=np.zeros((n, N_CHI), dtype=np.int64),
         legs_failed=streams.landing.random((n, v)) < p.leg_failure_p,
+        damaged=np.zeros((n, v), dtype=np.int8),
+        nominal_mps=_nominal_dive(p, n, streams.ballast),
+        order=np.tile(np.arange(v, dtype=np.int64), (n, 1)),
+        cand=np.zeros((max(8192, 64 * v), N_CAND)),
+        cand_n=np.zeros(1, dtype=np.int64),
     )
+
+
+def _nominal_dive(p: Params, n: int, g: np.random.Generator) -> np.ndarray:
+    """Each vehicle's own nominal dive rate (n, v): the group's, with its ballasting spread."""
+    spread = p.dive_sigma_mps * g.standard_normal((n, len(p.model)))
+    return np.maximum(p.nominal_dive_mps + spread, 0.05 * p.nominal_dive_mps)
 
 
 def step(state: FleetState, params: Params, streams: Streams) -> tuple[FleetState, dict]:
@@ -499,20 +564,83 @@ def rollout(
     """
     state = initial_state(params, trials, streams)
     args = _kernel_args(params, state, streams)
-    if sink is None:
-        k = _advance(0, params.max_steps, *args)
-    else:
+    contacts = Contacts(params, first_trial, streams.collision) if params.collide else None
+    if sink is not None:
         rows = np.asarray(rows, dtype=np.int64)
         ids = first_trial + rows
         sink.snapshot(0.0, ids, state.take(rows))
-        k = 0
-        while k < params.max_steps:
-            k = _advance(k, k + 1, *args)
+    k = 0
+    while k < params.max_steps:
+        # compiled until the end, or one step with a sink, or until the broad phase finds a pair
+        k = _advance(k, k + 1 if sink is not None else params.max_steps, *args)
+        if sink is not None:
             sink.snapshot(k * params.dt_s, ids, state.take(rows))
-            if _all_down(state.status):
-                break
+        down = _all_down(state.status)
+        if state.cand_n[0] and (down or k >= params.max_steps or sink is not None or params.damage[0] > 0
+                                or state.cand_n[0] > len(state.cand) // 2):  # fmt: skip
+            contacts.narrow_phase(state)
+        if down:
+            break
     state.status[(state.status == FALLING) | (state.status == PENDING)] = TIMED_OUT
-    return replace(state, step=int(k))
+    return replace(state, step=int(k), collisions=tuple(contacts.events) if contacts else ())
+
+
+class Contacts:
+    """The narrow phase of one block: decides the broad phase's candidates, records contacts.
+
+    A contact is one event from the step two bodies first touch until they part.
+    """
+
+    def __init__(self, params: Params, first_trial: int, rng: np.random.Generator):
+        self.p = params
+        self.first_trial = first_trial
+        self.rng = rng
+        self.narrow = NarrowPhase(list(params.meshes), params.mesh_folded)
+        self.touching: dict[tuple[int, int, int], int] = {}  # pair -> last step in contact
+        self.events: list[tuple] = []
+
+    def narrow_phase(self, s: FleetState) -> None:
+        """Decide the buffered candidates, in the order found; empty the buffer."""
+        p = self.p
+        found = int(s.cand_n[0])
+        if found > len(s.cand):  # the last step overflowed: redo it with room for all
+            last = int(s.cand[len(s.cand) - 1, CAND_STEP])
+            keep = int(np.searchsorted(s.cand[:, CAND_STEP], last))  # rows of earlier steps
+            rows = np.zeros((found, N_CAND))
+            rows[:keep] = s.cand[:keep]
+            total = broad_phase(s.prev_pos_m, s.pos_m, s.prev_depth_m, s.depth_m, p.radius_m, s.status,
+                                s.landing_time_s, last * p.dt_s, last, s.order.copy(), rows, keep)  # fmt: skip
+            cand = rows[:total]
+        else:
+            cand = s.cand[:found]
+        s.cand_n[0] = 0
+        cand = cand.copy()
+        ia, ib = cand[:, CAND_A].astype(int), cand[:, CAND_B].astype(int)
+        mesh_a = np.where(cand[:, CAND_LANDED_A] > 0, p.mesh_deployed[ia], p.mesh_folded[ia])
+        mesh_b = np.where(cand[:, CAND_LANDED_B] > 0, p.mesh_deployed[ib], p.mesh_folded[ib])
+        near = self.narrow.cylinder_prefilter(cand, mesh_a, mesh_b)
+        for row, ma, mb in zip(cand[near], mesh_a[near], mesh_b[near], strict=True):
+            i, a, b, k = int(row[CAND_TRIAL]), int(row[CAND_A]), int(row[CAND_B]), int(row[CAND_STEP])
+            a0, a1 = row[CAND_A0:CAND_A0 + 3], row[CAND_A1:CAND_A1 + 3]
+            b0, b1 = row[CAND_B0:CAND_B0 + 3], row[CAND_B1:CAND_B1 + 3]
+            tau = row[CAND_TAU]
+            if not self.narrow.collide_swept(a, b, a0, a1, b0, b1, tau, ma, mb):
+                continue
+            key = (i, a, b)
+            previous = self.touching.get(key)
+            self.touching[key] = k
+            if previous == k - 1:
+                continue  # still the same contact
+            speed = float(np.linalg.norm((b1 - b0) - (a1 - a0)) / p.dt_s)
+            phase = "landing" if row[CAND_LANDED_A] or row[CAND_LANDED_B] else "water"
+            hurt = 0
+            if p.damage[0] > 0:
+                chance = 1.0 - math.exp(-((speed / p.damage[1]) ** 2))
+                for bit, j in ((1, a), (2, b)):
+                    if self.rng.random() < chance:
+                        s.damaged[i, j] = 1
+                        hurt |= bit
+            self.events.append((k * p.dt_s + tau * p.dt_s, self.first_trial + i, a, b, speed, phase, hurt))
 
 
 def run(
@@ -551,7 +679,7 @@ def run(
         rows = np.array([t - start for t in logged if start <= t < start + count], dtype=np.int64)
         if rows.size:
             return b, rollout(params, count, streams, sink, rows, start)
-        return b, rollout(params, count, streams)
+        return b, rollout(params, count, streams, first_trial=start)
 
     done = 0
     own = (workers or 1) > 1 and len(plan) > 1
@@ -579,6 +707,7 @@ def _concat(states: list[FleetState]) -> FleetState:
     arrays = {
         name: np.concatenate([getattr(s, name) for s in states], axis=0)
         for name, value in vars(first).items()
-        if isinstance(value, np.ndarray)
+        if isinstance(value, np.ndarray) and name not in FleetState.NOT_PER_TRIAL
     }
-    return replace(first, step=max(s.step for s in states), **arrays)
+    events = tuple(e for s in states for e in s.collisions)
+    return replace(first, step=max(s.step for s in states), collisions=events, **arrays)

@@ -29,8 +29,9 @@ LANDING_COLUMNS = (
     "error_x_m", "error_y_m", "error_m", "drop_time_s", "landing_time_s", "descent_time_s",
     "impact_speed_mps", "fixes", "mean_fix_interval_s", "max_fix_interval_s", "mean_fix_age_s",
     "seafloor_depth_m", "slope_deg", "tilt_deg", "upright", "legs_deployed", "impact_energy_j",
-    "replies_lost", "replies_collided", "landed",
+    "replies_lost", "replies_collided", "collided", "damaged", "landed",
 )  # fmt: skip
+COLLISION_COLUMNS = ("time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged")
 
 
 @dataclass
@@ -75,7 +76,11 @@ class Results:
         legs = p.legs & ~s.legs_failed
         tilt = np.where(legs, np.maximum(0.0, slope - p.legs_max_slope_deg), slope)
         landed = s.status == LANDED
+        hit = np.zeros(s.depth_m.shape, dtype=bool)
+        for _, trial, a, b, *_rest in s.collisions:
+            hit[trial, a] = hit[trial, b] = True
         return {
+            "collided": hit,
             "slope_deg": np.where(landed, slope, np.nan),
             "tilt_deg": np.where(landed, tilt, np.nan),
             "upright": landed & (tilt < self.scenario.scoring.max_tilt_deg),
@@ -131,10 +136,22 @@ class Results:
                     "impact_energy_j": pv["impact_energy_j"].ravel(),
                     "replies_lost": s.lost.ravel(),
                     "replies_collided": s.collided.ravel(),
+                    "collided": pv["collided"].ravel(),
+                    "damaged": (s.damaged > 0).ravel(),
                     "landed": (s.status == LANDED).ravel(),
                 }
             )
         return self._landings
+
+    @property
+    def collisions(self) -> pd.DataFrame:
+        """One row per contact: time, trial, the pair, relative speed, phase (water or landing), damage."""
+        import pandas as pd
+
+        rows = [(float(t), int(i), int(a), int(b), float(v), ph, int(d)) for t, i, a, b, v, ph, d in self.state.collisions]
+        frame = pd.DataFrame(rows, columns=list(COLLISION_COLUMNS))
+        return frame.astype({"time_s": float, "trial": "int64", "vehicle_a": "int64", "vehicle_b": "int64",
+                             "relative_speed_mps": float, "damaged": "int64"})  # fmt: skip
 
     @property
     def summary(self) -> dict[str, Any]:
@@ -163,6 +180,11 @@ class Results:
             out["mean_impact_speed_mps"] = _mean(s.impact_speed_mps[landed])
             out["mean_impact_energy_j"] = _mean(pv["impact_energy_j"][landed])
             out["p_upright"] = float(pv["upright"].sum() / landed.size) if landed.size else math.nan
+            phases = [e[5] for e in s.collisions]
+            out["collisions_per_trial"] = len(phases) / s.trials
+            out["collisions_descent_per_trial"] = phases.count("water") / s.trials
+            out["collisions_landing_per_trial"] = phases.count("landing") / s.trials
+            out["p_trial_with_collision"] = len({e[1] for e in s.collisions}) / s.trials
             out["mean_fixes"] = _mean(s.fixes.astype(float))
             out["mean_fix_interval_s"] = _mean(interval[np.isfinite(interval)])
             out["max_fix_interval_s"] = float(np.nanmax(pv["max_fix_interval_s"])) if np.isfinite(interval).any() else math.nan
@@ -186,12 +208,12 @@ class Results:
         return self._summary
 
     def write(self, out_dir: str | Path) -> dict[str, Path]:
-        """Write ``summary.json``, ``landings.parquet`` and, for logged trials,
+        """Write ``summary.json``, ``landings.parquet``, ``events.parquet`` (contacts) and, for logged trials,
         ``log_trajectories.parquet`` and ``log_events.parquet``, each atomically."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        paths = {"landings": out / "landings.parquet"}
-        frames = {"landings": self.landings}
+        paths = {"landings": out / "landings.parquet", "events": out / "events.parquet"}
+        frames = {"landings": self.landings, "events": self.collisions}
         if self.log_trajectories is not None:
             paths["log_trajectories"] = out / "log_trajectories.parquet"
             paths["log_events"] = out / "log_events.parquet"

@@ -47,6 +47,11 @@ class FleetState:
         ch_f (n, 6), ch_i (n, 3): the channel's state (see fleet.acoustics.channel).
     Landing:
         legs_failed (n, v) bool: the legs will not deploy (drawn when the block starts).
+    Contacts:
+        damaged (n, v) int8: steering lost to a collision.
+        nominal_mps (n, v): each vehicle's nominal dive rate (the group's plus ballasting spread).
+        order (n, v): each trial's vehicles sorted by depth (the broad phase's sweep and prune).
+        cand (m, 4), cand_n (1,): the broad phase's candidate pairs of the last step.
     """
 
     step: int
@@ -91,23 +96,32 @@ class FleetState:
     ch_f: np.ndarray
     ch_i: np.ndarray
     legs_failed: np.ndarray
+    damaged: np.ndarray
+    nominal_mps: np.ndarray
+    order: np.ndarray
+    cand: np.ndarray
+    cand_n: np.ndarray
+    #: collision events: (time_s, trial, vehicle_a, vehicle_b, relative_speed_mps, phase, damaged)
+    collisions: tuple = ()
 
-    def _map_arrays(self, fn) -> FleetState:
-        return replace(
-            self,
-            **{
-                f.name: fn(getattr(self, f.name))
-                for f in fields(self)
-                if isinstance(getattr(self, f.name), np.ndarray)
-            },
-        )
+    #: arrays that are not per trial (the broad phase's scratch buffers)
+    NOT_PER_TRIAL = ("cand", "cand_n")
+
+    def _map_arrays(self, fn, per_trial_only: bool = False) -> FleetState:
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray):
+                skip = per_trial_only and f.name in self.NOT_PER_TRIAL
+                out[f.name] = value.copy() if skip else fn(value)
+        return replace(self, **out)
 
     def copy(self) -> FleetState:
         return self._map_arrays(np.copy)
 
     def take(self, rows: np.ndarray) -> FleetState:
         """A copy holding only the trials ``rows`` (indices along the batch axis)."""
-        return self._map_arrays(lambda a: a[rows])
+        return self._map_arrays(lambda a: a[rows], per_trial_only=True)
 
     @property
     def trials(self) -> int:

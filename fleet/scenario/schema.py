@@ -331,6 +331,13 @@ class GroupConfig(_Strict):
     dive_rate_mps: PositiveFloat = Field(
         1.0, description="Nominal dive rate zdot with no lateral motion (m/s)."
     )
+    dive_rate_sigma_mps: NonNegFloat = Field(
+        0.0,
+        description=(
+            "Spread of the nominal dive rate between vehicles (m/s, normal, drawn per "
+            "vehicle and trial): ballasting is never exact."
+        ),
+    )
     sway_sigma_mps: NonNegFloat = Field(
         0.0,
         description=(
@@ -366,6 +373,18 @@ class GroupConfig(_Strict):
         return self
 
 
+class CollisionsConfig(_Strict):
+    enabled: bool = Field(True, description="Check contacts between bodies (with more than one per trial).")
+    outcome: Literal["record", "damage"] = Field(
+        "record",
+        description=(
+            "'record': contacts are events only; 'damage': a contact disables a glider's "
+            "steering with probability 1 - exp(-(v / damage_speed_mps)^2), v the relative speed."
+        ),
+    )
+    damage_speed_mps: PositiveFloat = Field(1.0, description="Relative speed scale of damage (m/s).")
+
+
 class ScoringConfig(_Strict):
     tolerance_m: PositiveFloat = Field(
         5.0, description="Radius around the target counted as a success (m)."
@@ -390,6 +409,7 @@ class Scenario(_Strict):
     )
     ship: ShipConfig = Field(default_factory=ShipConfig, description="The ship.")
     deployment: DeploymentConfig = Field(default_factory=DeploymentConfig, description="Drop plan.")
+    collisions: CollisionsConfig = Field(default_factory=CollisionsConfig, description="Contacts.")
     fleet: dict[GroupName, GroupConfig] = Field(
         min_length=1, description="Groups of identical vehicles, by name."
     )

@@ -1,0 +1,130 @@
+"""Collisions: broad + narrow phase against brute-force fcl, swept motion, the row-drop scenarios."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import fleet
+from fleet.collisions import N_CAND, NarrowPhase, broad_phase
+from fleet.scenario import validate_data
+from fleet.scenario.schema import BodyConfig
+from fleet.vehicles.bodies import body_mesh, bounding_radius
+from tests.conftest import SCENARIOS
+
+KINDS = ("glider", "lander", "lander_legs")
+MESHES = [body_mesh(BodyConfig(kind=k)) for k in KINDS]
+RADII = np.array([bounding_radius(m) for m in MESHES])
+
+
+def ours(kinds, xyz0, xyz1):
+    """Pairs our broad phase + cylinder prefilter + fcl find (one trial)."""
+    v = len(kinds)
+    pos0, pos1 = xyz0[None, :, :2].copy(), xyz1[None, :, :2].copy()
+    d0, d1 = -xyz0[None, :, 2].copy(), -xyz1[None, :, 2].copy()
+    status = np.zeros((1, v), dtype=np.int8)
+    out = np.zeros((1000, N_CAND))
+    n = broad_phase(pos0, pos1, d0, d1, RADII[kinds], status, np.full((1, v), np.nan), 0.0, 0,
+                    np.arange(v)[None, :].copy(), out, 0)  # fmt: skip
+    cand = out[:n]
+    narrow = NarrowPhase(MESHES, np.asarray(kinds))
+    ia, ib = cand[:, 1].astype(int), cand[:, 2].astype(int)
+    ma, mb = np.asarray(kinds)[ia], np.asarray(kinds)[ib]
+    near = narrow.cylinder_prefilter(cand, ma, mb)
+    found = set()
+    for row in cand[near]:
+        a, b = int(row[1]), int(row[2])
+        if narrow.collide_swept(a, b, row[5:8], row[8:11], row[11:14], row[14:17], row[3]):
+            found.add((a, b))
+    return found
+
+
+@settings(max_examples=60, deadline=None)
+@given(v=st.integers(2, 8), seed=st.integers(0, 2**20))
+def test_broad_and_narrow_phase_equal_brute_force_fcl(v, seed):
+    rng = np.random.default_rng(seed)
+    kinds = rng.integers(0, 3, v)
+    xyz = rng.uniform(-1.5, 1.5, (v, 3))
+    narrow = NarrowPhase(MESHES, kinds)
+    brute = {(a, b) for a in range(v) for b in range(a + 1, v) if narrow.collide(a, b, xyz[a], xyz[b])}
+    assert ours(kinds, xyz, xyz) == brute
+
+
+def test_head_on_at_3_mps_with_a_1_s_step_is_caught():
+    # two gliders 2 m apart at one depth close at 3 m/s: after the step they have passed
+    # each other and are 1 m apart again; neither end of the step overlaps
+    kinds = np.array([0, 0])
+    xyz0 = np.array([[-1.0, 0.0, -100.0], [1.0, 0.0, -100.0]])
+    xyz1 = np.array([[0.5, 0.0, -100.0], [-0.5, 0.0, -100.0]])
+    narrow = NarrowPhase(MESHES, kinds)
+    assert not narrow.collide(0, 1, xyz0[0], xyz0[1]) and not narrow.collide(0, 1, xyz1[0], xyz1[1])
+    assert ours(kinds, xyz0, xyz1) == {(0, 1)}
+
+
+def test_water_column_collisions_in_the_5_s_drop_and_none_in_the_120_s_drop():
+    close = fleet.simulate(fleet.load_scenario(SCENARIOS / "fleet" / "row_drop_5s.yaml"), trials=40)
+    apart = fleet.simulate(fleet.load_scenario(SCENARIOS / "fleet" / "row_drop_120s.yaml"), trials=40)
+    assert close.summary["collisions_descent_per_trial"] > 1.0
+    assert close.summary["p_trial_with_collision"] > 0.5
+    assert apart.summary["collisions_descent_per_trial"] == 0.0
+    assert apart.summary["collisions_landing_per_trial"] > 0.0  # they still land on one target
+    ev = close.collisions
+    assert set(ev["phase"]) == {"water", "landing"}
+    assert close.summary["collisions_per_trial"] == len(ev) / 40
+    # every vehicle named in an event is flagged in landings, and only those
+    flagged = close.landings.loc[close.landings["collided"], ["trial", "vehicle"]]
+    named = pd.concat([ev[["trial", "vehicle_a"]].set_axis(["trial", "vehicle"], axis=1),
+                       ev[["trial", "vehicle_b"]].set_axis(["trial", "vehicle"], axis=1)]).drop_duplicates()  # fmt: skip
+    assert set(map(tuple, flagged.to_numpy())) == set(map(tuple, named.to_numpy()))
+
+
+def test_collisions_are_deterministic_across_workers():
+    sc = fleet.load_scenario(SCENARIOS / "fleet" / "row_drop_5s.yaml")
+    a = fleet.simulate(sc, trials=1100, workers=1).collisions
+    b = fleet.simulate(sc, trials=1100, workers=2).collisions
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def test_damage_outcome_stops_steering():
+    sc = fleet.load_scenario(SCENARIOS / "fleet" / "row_drop_5s.yaml",
+                             overrides={"collisions.outcome": "damage", "collisions.damage_speed_mps": 0.001})  # fmt: skip
+    res = fleet.simulate(sc, trials=40)
+    hurt = res.landings["damaged"]
+    assert hurt.any() and not hurt.all()
+    water = res.collisions[res.collisions["phase"] == "water"]
+    assert (water["damaged"] > 0).all()  # at 1 mm/s scale every contact damages
+
+
+def test_no_collision_checks_for_a_single_vehicle():
+    sc = fleet.load_scenario(SCENARIOS / "thesis" / "basic_kinematic.yaml")
+    assert not fleet.engine.build_params(sc).collide
+
+
+def test_events_parquet_written(tmp_path):
+    from typer.testing import CliRunner
+
+    from fleet.cli import app
+
+    r = CliRunner().invoke(app, ["run", str(SCENARIOS / "fleet" / "row_drop_5s.yaml"), "-n", "10", "--out", str(tmp_path), "-q"])
+    assert r.exit_code == 0, r.output
+    ev = pd.read_parquet(tmp_path / "events.parquet")
+    assert list(ev.columns) == ["time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged"]
+    assert len(ev) > 0 and (ev["vehicle_a"] < ev["vehicle_b"]).all()
+
+
+def test_body_meshes_are_watertight_volumes():
+    for m in MESHES + [body_mesh(BodyConfig(kind="lander_legs"), deployed=True)]:
+        assert m.is_watertight
+    glider = MESHES[0]
+    extent = glider.bounds[1] - glider.bounds[0]
+    assert extent[2] == pytest.approx(0.7772, abs=1e-6)
+    assert extent[0] == pytest.approx(0.2985, abs=0.01)  # span at the fin tips
+
+
+def test_scenario_validation_of_collisions():
+    with pytest.raises(fleet.InputError):
+        validate_data(fleet.Scenario, {"schema_version": 1, "name": "x", "fleet": {"g": {"model": "basic"}},
+                                       "collisions": {"outcome": "explode"}}, "<t>")  # fmt: skip
