@@ -16,7 +16,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent
 KERNEL_MODULES = ("engine.py", "acoustics/usbl.py", "acoustics/channel.py", "guidance/control.py",
                   "guidance/__init__.py", "vehicles/kinematic.py", "vehicles/__init__.py",
-                  "constants.py", "state.py", "ocean/seafloor.py")  # fmt: skip
+                  "constants.py", "state.py", "ocean/seafloor.py", "ocean/currents.py",
+                  "collisions.py")  # fmt: skip
 
 
 def ensure_consistent() -> None:

@@ -53,6 +53,7 @@ STREAM_CLOCK = 4  # vehicle clock offsets and drifts
 STREAM_LANDING = 5  # legs failing to deploy
 STREAM_COLLISION = 6  # damage from contacts
 STREAM_BALLAST = 7  # each vehicle's own nominal dive rate
+STREAM_CURRENT = 8  # the shared current field (modes and their OU amplitudes)
 
 #: Default limit on simulated time, as a multiple of the slowest nominal
 #: descent time D / zdot, when the scenario gives none.

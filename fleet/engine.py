@@ -62,6 +62,7 @@ from fleet.collisions import (
 from fleet.deployment import build_plan
 from fleet.guidance import LAW_CODES
 from fleet.guidance.control import command, filter_coefficient, low_pass, saturate
+from fleet.ocean.currents import field_velocity, init_field, profile_velocity
 from fleet.ocean.seafloor import build_heightfield, floor_depth
 from fleet.rng import blocks, stream
 from fleet.scenario.schema import Scenario
@@ -112,6 +113,9 @@ class Params(NamedTuple):
     mesh_deployed: np.ndarray  # (v,) index into meshes on the bottom
     damage: np.ndarray  # (2,) damage on (0/1), damage speed (m/s)
     dive_sigma_mps: np.ndarray  # (v,) spread of the nominal dive rate
+    ou: np.ndarray  # (4,) shared field on (0/1), sigma (m/s), tau (s), correlation length (m)
+    ou_modes: int
+    profile: np.ndarray  # (3, P) depths, east, north; P = 0 when off
 
 
 TIMING_THESIS, TIMING_TWO_WAY, TIMING_ONE_WAY = 0, 1, 2
@@ -122,7 +126,8 @@ def build_params(scenario: Scenario) -> Params:
     """Flatten a scenario's groups into per-vehicle arrays; add the drop plan and channel."""
     dt = scenario.time.dt_s
     cols: dict[str, list] = {k: [] for k in ("model", "law", "zdot", "gain", "kf", "vmax", "noise", "group")}
-    sigma_w = scenario.ocean.current.sigma_mps
+    current = scenario.ocean.current
+    sigma_w = current.sigma_mps if "white" in current.kinds else 0.0
     for gi, group in enumerate(scenario.fleet.values()):
         for _ in range(group.count):
             cols["model"].append(MODEL_CODES[group.model])
@@ -186,6 +191,11 @@ def build_params(scenario: Scenario) -> Params:
         leg_failure_p=np.array([b.leg_failure_probability for b in bodies]),
         mass_kg=np.array([b.mass_kg for b in bodies]),
         collide=bool(scenario.collisions.enabled and len(bodies) > 1),
+        ou=np.array([1.0 if "ou" in current.kinds else 0.0, current.ou.sigma_mps, current.ou.tau_s,
+                     current.ou.correlation_length_m]),  # fmt: skip
+        ou_modes=current.ou.modes if "ou" in current.kinds else 1,
+        profile=(np.array([current.profile.depths_m, current.profile.east_mps, current.profile.north_mps], dtype=float)
+                 if "profile" in current.kinds else np.zeros((3, 0))),  # fmt: skip
         dive_sigma_mps=np.array([g.dive_rate_sigma_mps for g in scenario.fleet.values() for _ in range(g.count)]),
         radius_m=np.asarray(radius, dtype=float),
         meshes=tuple(meshes),
@@ -229,12 +239,12 @@ def _age_integral(since, until, valid):
 @njit(nogil=True, cache=True)
 def _advance(
     k0, k_end, dt, bottom, c, sa, timing, model, law, gain, kf, vmax, noise, target, drop,
-    track_m, track_s, ship_p, cc, floor_grid, floor_geo, collide, damage_on, radius,
+    track_m, track_s, ship_p, cc, floor_grid, floor_geo, collide, damage_on, radius, ou_p, profile,
     pos, depth, prev_pos, prev_depth, meas, filt, vel, dive, next_fix, fix_off, fix_valid,
     pend_s, pend, awaiting, fixes, first_fix, last_fix, max_gap, age_sum, held, lat_sum,
     lat_n, lost, collided, clock_off, clock_drift, slot_next, fl, fl_stage, fl_col, fl_count,
     fl_head, status, landing_time, impact_speed, ship, prev_ship, wander,
-    ch_f, ch_i, damaged, nominal, order, cand, cand_n, g_process, g_meas, g_ship, g_chan,
+    ch_f, ch_i, damaged, nominal, order, cur_k, cur_phase, cur_amp, cand, cand_n, g_process, g_meas, g_ship, g_chan, g_cur,
 ):  # fmt: skip
     """Advance every vehicle from step ``k0`` until all are down or step ``k_end``, in place.
 
@@ -262,6 +272,16 @@ def _advance(
                     if b > 0.0:
                         wander[i, ax] = a * wander[i, ax] + b * g_ship.standard_normal()
                     ship[i, ax] = _track_at(track_m, track_s, end_t, ax) + wander[i, ax]
+        # move_water: the shared current's modes evolve (Ornstein-Uhlenbeck, exact in dt)
+        shared = ou_p[0] > 0.0
+        if shared:
+            ea = math.exp(-dt / ou_p[2])
+            eb = ou_p[1] * math.sqrt(1.0 - ea * ea)
+            for i in range(n):
+                for q in range(cur_amp.shape[1]):
+                    cur_amp[i, q, 0] = ea * cur_amp[i, q, 0] + eb * g_cur.standard_normal()
+                    cur_amp[i, q, 1] = ea * cur_amp[i, q, 1] + eb * g_cur.standard_normal()
+        drift_on = shared or profile.shape[1] > 0
         channel = timing != 0
         track_prev = channel or collide  # keep the step's start positions
         terrain = floor_geo[2] > 0.0
@@ -352,6 +372,16 @@ def _advance(
                 here = floor_depth(floor_grid, floor_geo, x, y) if terrain else bottom
                 h, touchdown = step_to_bottom(d, here, zdot, avail)
                 s = noise[j] * (sqdt if h == dt else math.sqrt(h))
+                if drift_on:  # the water's own motion where the vehicle is
+                    cu, cv = 0.0, 0.0
+                    if shared:
+                        cu, cv = field_velocity(cur_k, cur_phase, cur_amp, i, x, y, d)
+                    if profile.shape[1] > 0:
+                        pu, pv = profile_velocity(profile[0], profile[1], profile[2], d)
+                        cu += pu
+                        cv += pv
+                    x += cu * h
+                    y += cv * h
                 x += vx * h + s * g_process.standard_normal()
                 y += vy * h + s * g_process.standard_normal()
                 pos[i, j, 0] = x
@@ -398,7 +428,7 @@ _STATE_ARGS = (
     "first_fix_s", "last_fix_s", "max_gap_s", "age_sum_s", "held_s", "lat_sum_s", "lat_n", "lost",
     "collided", "clock_off_s", "clock_drift", "slot_next_s", "fl", "fl_stage", "fl_col",
     "fl_count", "fl_head", "status", "landing_time_s", "impact_speed_mps", "ship_m",
-    "prev_ship_m", "wander_m", "ch_f", "ch_i", "damaged", "nominal_mps", "order", "cand", "cand_n",
+    "prev_ship_m", "wander_m", "ch_f", "ch_i", "damaged", "nominal_mps", "order", "cur_k", "cur_phase", "cur_amp", "cand", "cand_n",
 )  # fmt: skip
 
 
@@ -408,9 +438,9 @@ def _kernel_args(params: Params, state: FleetState, streams: Streams) -> tuple:
         p.dt_s, p.bottom_m, p.sound_speed_mps, p.bearing_sigma_rad, p.timing,
         p.model, p.law, p.gain, p.kf, p.vmax_mps, p.noise_mps,
         p.target_m, p.drop_s, p.track_m, p.track_s, p.ship, p.cc, p.floor_grid, p.floor_geo,
-        p.collide, p.damage[0] > 0, p.radius_m,
+        p.collide, p.damage[0] > 0, p.radius_m, p.ou, p.profile,
         *(getattr(state, name) for name in _STATE_ARGS),
-        streams.process, streams.measurement, streams.ship, streams.channel,
+        streams.process, streams.measurement, streams.ship, streams.channel, streams.current,
     )  # fmt: skip
 
 
@@ -426,6 +456,7 @@ class Streams:
     landing: np.random.Generator
     collision: np.random.Generator
     ballast: np.random.Generator
+    current: np.random.Generator
 
     @classmethod
     def for_block(cls, seed: int, block: int, *prefix: int) -> Streams:
@@ -438,6 +469,7 @@ class Streams:
             landing=stream(seed, block, C.STREAM_LANDING, *prefix),
             collision=stream(seed, block, C.STREAM_COLLISION, *prefix),
             ballast=stream(seed, block, C.STREAM_BALLAST, *prefix),
+            current=stream(seed, block, C.STREAM_CURRENT, *prefix),
         )
 
 
@@ -509,6 +541,8 @@ def initial_state(params: Params, trials: int, streams: Streams) -> FleetState:
         damaged=np.zeros((n, v), dtype=np.int8),
         nominal_mps=_nominal_dive(p, n, streams.ballast),
         order=np.tile(np.arange(v, dtype=np.int64), (n, 1)),
+        **dict(zip(("cur_k", "cur_phase", "cur_amp"),
+                   init_field(n, p.ou_modes, p.ou[1] * p.ou[0], p.ou[3], streams.current), strict=True)),  # fmt: skip
         cand=np.zeros((max(8192, 64 * v), N_CAND)),
         cand_n=np.zeros(1, dtype=np.int64),
     )

@@ -51,6 +51,8 @@ class FleetState:
         damaged (n, v) int8: steering lost to a collision.
         nominal_mps (n, v): each vehicle's nominal dive rate (the group's plus ballasting spread).
         order (n, v): each trial's vehicles sorted by depth (the broad phase's sweep and prune).
+    Water:
+        cur_k (n, M, 3), cur_phase (n, M), cur_amp (n, M, 2): the shared current field.
         cand (m, 4), cand_n (1,): the broad phase's candidate pairs of the last step.
     """
 
@@ -99,6 +101,9 @@ class FleetState:
     damaged: np.ndarray
     nominal_mps: np.ndarray
     order: np.ndarray
+    cur_k: np.ndarray
+    cur_phase: np.ndarray
+    cur_amp: np.ndarray
     cand: np.ndarray
     cand_n: np.ndarray
     #: collision events: (time_s, trial, vehicle_a, vehicle_b, relative_speed_mps, phase, damaged)

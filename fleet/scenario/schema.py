@@ -52,14 +52,52 @@ class TimeConfig(_Strict):
     )
 
 
+CurrentKind = Literal["white", "ou", "profile"]
+
+
+class OuCurrentConfig(_Strict):
+    sigma_mps: NonNegFloat = Field(0.05, description="Standard deviation of the current per axis (m/s).")
+    tau_s: PositiveFloat = Field(600.0, description="Correlation time (s).")
+    correlation_length_m: PositiveFloat = Field(
+        500.0, description="Distance over which the current decorrelates (m, Gaussian, in x, y and depth)."
+    )
+    modes: int = Field(16, ge=1, le=256, description="Random Fourier modes of the field (more: closer to Gaussian).")
+
+
+class ProfileCurrentConfig(_Strict):
+    depths_m: list[NonNegFloat] = Field(
+        default_factory=lambda: [0.0], description="Depths of the table (m, increasing)."
+    )
+    east_mps: list[float] = Field(default_factory=lambda: [0.0], description="Eastward current at each depth (m/s).")
+    north_mps: list[float] = Field(default_factory=lambda: [0.0], description="Northward current at each depth (m/s).")
+
+    @model_validator(mode="after")
+    def _check_table(self) -> ProfileCurrentConfig:
+        if not (len(self.depths_m) == len(self.east_mps) == len(self.north_mps)):
+            raise ValueError("depths_m, east_mps and north_mps must have the same length")
+        if any(b <= a for a, b in zip(self.depths_m, self.depths_m[1:], strict=False)):
+            raise ValueError("depths_m must increase")
+        return self
+
+
 class CurrentConfig(_Strict):
-    kind: Literal["white"] = Field(
+    kind: CurrentKind | list[CurrentKind] = Field(
         "white",
         description=(
-            "Current model. 'white': independent white-noise lateral velocity per "
-            "vehicle and axis, the reference study's process noise (Eq. 3.5)."
+            "Current model, or a list of them added together. 'white': independent "
+            "white-noise lateral velocity per vehicle and axis, the reference study's "
+            "process noise (Eq. 3.5). 'ou': a current that belongs to the water, shared "
+            "by every vehicle of a trial: an Ornstein-Uhlenbeck process in time whose "
+            "correlation falls off with separation (random Fourier field). 'profile': a "
+            "mean current that varies with depth, from a table."
         ),
     )
+    ou: OuCurrentConfig = Field(default_factory=OuCurrentConfig, description="The shared 'ou' current.")
+    profile: ProfileCurrentConfig = Field(default_factory=ProfileCurrentConfig, description="The 'profile' current.")
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        return (self.kind,) if isinstance(self.kind, str) else tuple(self.kind)
     sigma_mps: NonNegFloat = Field(
         0.0,
         description=(
