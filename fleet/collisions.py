@@ -117,6 +117,47 @@ def broad_phase(pos0, pos1, depth0, depth1, radius, status, landing_time, t, k, 
     return count
 
 
+@njit(cache=True)
+def obstacle_phase(pos0, pos1, depth0, depth1, radius, status, obstacles, k, out, start):
+    """Append vehicle-obstacle candidates (swept sphere against a fixed sphere) from row ``start``.
+
+    obstacles (o, 7): bounding-sphere centre x, y, z (z up), its radius, and the
+    mesh's origin x, y, z. A candidate's ``b`` is -1 - (obstacle index).
+    Returns the new row count.
+    """
+    n, v = depth1.shape
+    m = out.shape[0]
+    count = start
+    for i in range(n):
+        for a in range(v):
+            if status[i, a] == 3 or (status[i, a] == 1 and depth0[i, a] == depth1[i, a]):
+                continue  # on deck, or resting on the bottom since an earlier step
+            za0, za1 = -depth0[i, a], -depth1[i, a]
+            for o in range(obstacles.shape[0]):
+                ox, oy, oz, ro = obstacles[o, 0], obstacles[o, 1], obstacles[o, 2], obstacles[o, 3]
+                reach = radius[a] + ro
+                if min(za0, za1) - oz > reach or oz - max(za0, za1) > reach:
+                    continue
+                d, tau = closest_approach(pos0[i, a, 0], pos0[i, a, 1], za0, pos1[i, a, 0], pos1[i, a, 1], za1,
+                                          ox, oy, oz, ox, oy, oz)  # fmt: skip
+                if d < reach:
+                    if count < m:
+                        row = out[count]
+                        row[CAND_TRIAL] = i
+                        row[CAND_A] = a
+                        row[CAND_B] = -1 - o
+                        row[CAND_TAU] = tau
+                        row[CAND_STEP] = k
+                        row[CAND_A0], row[CAND_A0 + 1], row[CAND_A0 + 2] = pos0[i, a, 0], pos0[i, a, 1], za0
+                        row[CAND_A1], row[CAND_A1 + 1], row[CAND_A1 + 2] = pos1[i, a, 0], pos1[i, a, 1], za1
+                        for col in (CAND_B0, CAND_B1):
+                            row[col], row[col + 1], row[col + 2] = obstacles[o, 4], obstacles[o, 5], obstacles[o, 6]
+                        row[CAND_LANDED_A] = 1.0 if status[i, a] == 1 else 0.0
+                        row[CAND_LANDED_B] = 0.0
+                    count += 1
+    return count
+
+
 class NarrowPhase:
     """Exact contact between body meshes with python-fcl (one BVH per distinct mesh)."""
 

@@ -58,6 +58,7 @@ from fleet.collisions import (
     N_CAND,
     NarrowPhase,
     broad_phase,
+    obstacle_phase,
 )
 from fleet.deployment import build_plan
 from fleet.guidance import LAW_CODES
@@ -68,7 +69,7 @@ from fleet.rng import blocks, stream
 from fleet.scenario.schema import Scenario
 from fleet.state import FALLING, LANDED, PENDING, TIMED_OUT, FleetState
 from fleet.vehicles import MODEL_CODES
-from fleet.vehicles.bodies import body_mesh, bounding_radius
+from fleet.vehicles.bodies import body_mesh, bounding_radius, obstacle_mesh_of
 from fleet.vehicles.kinematic import dive_rate, step_to_bottom
 
 
@@ -112,6 +113,8 @@ class Params(NamedTuple):
     mesh_folded: np.ndarray  # (v,) index into meshes in the water
     mesh_deployed: np.ndarray  # (v,) index into meshes on the bottom
     damage: np.ndarray  # (2,) damage on (0/1), damage speed (m/s)
+    obstacles: np.ndarray  # (o, 7) bounding-sphere centre, radius, mesh origin (z up)
+    obstacle_mesh: np.ndarray  # (o,) index into meshes
     dive_sigma_mps: np.ndarray  # (v,) spread of the nominal dive rate
     ou: np.ndarray  # (4,) shared field on (0/1), sigma (m/s), tau (s), correlation length (m)
     ou_modes: int
@@ -155,6 +158,17 @@ def build_params(scenario: Scenario) -> Params:
         folded += [len(meshes) - 2] * g.count
         deployed += [len(meshes) - 1] * g.count
     radius = [max(bounding_radius(meshes[a]), bounding_radius(meshes[b])) for a, b in zip(folded, deployed, strict=True)]
+    obstacles, obstacle_mesh = [], []
+    for ob in scenario.ocean.seafloor.obstacles:
+        mesh = obstacle_mesh_of(ob)
+        ox, oy = ob.position_m
+        ground = float(floor.depth_at(ox, oy)) if floor is not None else scenario.ocean.depth_m
+        origin = np.array([ox, oy, -ground])
+        centre = origin + mesh.bounds.mean(axis=0)
+        r = float(np.max(np.linalg.norm(mesh.vertices - mesh.bounds.mean(axis=0), axis=1)))
+        obstacles.append([*centre, r, *origin])
+        meshes.append(mesh)
+        obstacle_mesh.append(len(meshes) - 1)
     return Params(
         dt_s=dt,
         bottom_m=scenario.ocean.depth_m,
@@ -190,7 +204,9 @@ def build_params(scenario: Scenario) -> Params:
         legs_max_slope_deg=np.array([b.legs_max_slope_deg for b in bodies]),
         leg_failure_p=np.array([b.leg_failure_probability for b in bodies]),
         mass_kg=np.array([b.mass_kg for b in bodies]),
-        collide=bool(scenario.collisions.enabled and len(bodies) > 1),
+        collide=bool(scenario.collisions.enabled and (len(bodies) > 1 or obstacles)),
+        obstacles=np.asarray(obstacles, dtype=float).reshape(-1, 7),
+        obstacle_mesh=np.asarray(obstacle_mesh, dtype=np.int64),
         ou=np.array([1.0 if "ou" in current.kinds else 0.0, current.ou.sigma_mps, current.ou.tau_s,
                      current.ou.correlation_length_m]),  # fmt: skip
         ou_modes=current.ou.modes if "ou" in current.kinds else 1,
@@ -239,7 +255,7 @@ def _age_integral(since, until, valid):
 @njit(nogil=True, cache=True)
 def _advance(
     k0, k_end, dt, bottom, c, sa, timing, model, law, gain, kf, vmax, noise, target, drop,
-    track_m, track_s, ship_p, cc, floor_grid, floor_geo, collide, damage_on, radius, ou_p, profile,
+    track_m, track_s, ship_p, cc, floor_grid, floor_geo, collide, damage_on, radius, obstacles, ou_p, profile,
     pos, depth, prev_pos, prev_depth, meas, filt, vel, dive, next_fix, fix_off, fix_valid,
     pend_s, pend, awaiting, fixes, first_fix, last_fix, max_gap, age_sum, held, lat_sum,
     lat_n, lost, collided, clock_off, clock_drift, slot_next, fl, fl_stage, fl_col, fl_count,
@@ -413,6 +429,9 @@ def _advance(
             before = cand_n[0]
             cand_n[0] = broad_phase(prev_pos, pos, prev_depth, depth, radius, status, landing_time,
                                     t, k - 1, order, cand, before)  # fmt: skip
+            if obstacles.shape[0] > 0:
+                cand_n[0] = obstacle_phase(prev_pos, pos, prev_depth, depth, radius, status, obstacles,
+                                           k - 1, cand, cand_n[0])  # fmt: skip
             # back to Python at once when contacts act on the dynamics (damage), else when
             # the buffer may not hold another step
             if cand_n[0] > before and (damage_on or cand_n[0] > cand.shape[0] // 2):
@@ -438,7 +457,7 @@ def _kernel_args(params: Params, state: FleetState, streams: Streams) -> tuple:
         p.dt_s, p.bottom_m, p.sound_speed_mps, p.bearing_sigma_rad, p.timing,
         p.model, p.law, p.gain, p.kf, p.vmax_mps, p.noise_mps,
         p.target_m, p.drop_s, p.track_m, p.track_s, p.ship, p.cc, p.floor_grid, p.floor_geo,
-        p.collide, p.damage[0] > 0, p.radius_m, p.ou, p.profile,
+        p.collide, p.damage[0] > 0, p.radius_m, p.obstacles, p.ou, p.profile,
         *(getattr(state, name) for name in _STATE_ARGS),
         streams.process, streams.measurement, streams.ship, streams.channel, streams.current,
     )  # fmt: skip
@@ -651,7 +670,9 @@ class Contacts:
         cand = cand.copy()
         ia, ib = cand[:, CAND_A].astype(int), cand[:, CAND_B].astype(int)
         mesh_a = np.where(cand[:, CAND_LANDED_A] > 0, p.mesh_deployed[ia], p.mesh_folded[ia])
-        mesh_b = np.where(cand[:, CAND_LANDED_B] > 0, p.mesh_deployed[ib], p.mesh_folded[ib])
+        vb = np.maximum(ib, 0)  # b < 0: obstacle -1 - b
+        mesh_b = np.where(ib < 0, p.obstacle_mesh[np.maximum(-1 - ib, 0)] if len(p.obstacle_mesh) else 0,
+                          np.where(cand[:, CAND_LANDED_B] > 0, p.mesh_deployed[vb], p.mesh_folded[vb]))  # fmt: skip
         near = self.narrow.cylinder_prefilter(cand, mesh_a, mesh_b)
         for row, ma, mb in zip(cand[near], mesh_a[near], mesh_b[near], strict=True):
             i, a, b, k = int(row[CAND_TRIAL]), int(row[CAND_A]), int(row[CAND_B]), int(row[CAND_STEP])
@@ -671,10 +692,12 @@ class Contacts:
             if p.damage[0] > 0:
                 chance = 1.0 - math.exp(-((speed / p.damage[1]) ** 2))
                 for bit, j in ((1, a), (2, b)):
-                    if self.rng.random() < chance:
+                    if j >= 0 and self.rng.random() < chance:
                         s.damaged[i, j] = 1
                         hurt |= bit
-            self.events.append((k * p.dt_s + tau * p.dt_s, self.first_trial + i, a, b, speed, phase, hurt))
+            obstacle = -1 - b if b < 0 else -1
+            self.events.append((k * p.dt_s + tau * p.dt_s, self.first_trial + i, a, max(b, -1), speed, phase,
+                                hurt, obstacle))  # fmt: skip
 
 
 def run(

@@ -31,7 +31,7 @@ LANDING_COLUMNS = (
     "seafloor_depth_m", "slope_deg", "tilt_deg", "upright", "legs_deployed", "impact_energy_j",
     "replies_lost", "replies_collided", "collided", "damaged", "landed",
 )  # fmt: skip
-COLLISION_COLUMNS = ("time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged")
+COLLISION_COLUMNS = ("time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged", "obstacle")
 
 
 @dataclass
@@ -78,7 +78,9 @@ class Results:
         landed = s.status == LANDED
         hit = np.zeros(s.depth_m.shape, dtype=bool)
         for _, trial, a, b, *_rest in s.collisions:
-            hit[trial, a] = hit[trial, b] = True
+            hit[trial, a] = True
+            if b >= 0:  # b = -1: an obstacle
+                hit[trial, b] = True
         return {
             "collided": hit,
             "slope_deg": np.where(landed, slope, np.nan),
@@ -148,10 +150,11 @@ class Results:
         """One row per contact: time, trial, the pair, relative speed, phase (water or landing), damage."""
         import pandas as pd
 
-        rows = [(float(t), int(i), int(a), int(b), float(v), ph, int(d)) for t, i, a, b, v, ph, d in self.state.collisions]
+        rows = [(float(t), int(i), int(a), int(b), float(v), ph, int(d), int(o))
+                for t, i, a, b, v, ph, d, o in self.state.collisions]  # fmt: skip
         frame = pd.DataFrame(rows, columns=list(COLLISION_COLUMNS))
         return frame.astype({"time_s": float, "trial": "int64", "vehicle_a": "int64", "vehicle_b": "int64",
-                             "relative_speed_mps": float, "damaged": "int64"})  # fmt: skip
+                             "relative_speed_mps": float, "damaged": "int64", "obstacle": "int64"})  # fmt: skip
 
     @property
     def summary(self) -> dict[str, Any]:

@@ -106,7 +106,8 @@ class FleetState:
     cur_amp: np.ndarray
     cand: np.ndarray
     cand_n: np.ndarray
-    #: collision events: (time_s, trial, vehicle_a, vehicle_b, relative_speed_mps, phase, damaged)
+    #: collision events: (time_s, trial, vehicle_a, vehicle_b or -1, relative_speed_mps, phase,
+    #: damaged bits, obstacle index or -1)
     collisions: tuple = ()
 
     #: arrays that are not per trial (the broad phase's scratch buffers)

@@ -108,6 +108,41 @@ class CurrentConfig(_Strict):
     )
 
 
+class ObstacleConfig(_Strict):
+    kind: Literal["box", "mesh"] = Field("box", description="A box, or a watertight mesh file (z up, origin at its base).")
+    position_m: Point2 = Field((0.0, 0.0), description="Where it stands on the seafloor (x east, y north, m).")
+    size_m: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = Field(
+        (2.0, 2.0, 2.0), strict=False, description="box: size in x, y and height (m)."
+    )
+    file: str | None = Field(None, description="mesh: the file, relative to the scenario file.")
+
+    @field_validator("file")
+    @classmethod
+    def _resolve(cls, v: str | None, info: ValidationInfo) -> str | None:
+        return _resolve_file(v, info)
+
+    @model_validator(mode="after")
+    def _check_mesh(self) -> ObstacleConfig:
+        from fleet.ocean.seafloor import load_mesh
+
+        if self.kind == "mesh":
+            if self.file is None:
+                raise ValueError("a mesh obstacle needs a file")
+            load_mesh(self.file, watertight=True)
+        return self
+
+
+def _resolve_file(v: str | None, info: ValidationInfo) -> str | None:
+    """A path relative to the scenario file, which must exist."""
+    if v is None:
+        return v
+    base = (info.context or {}).get("base_dir")
+    p = Path(v) if base is None or Path(v).is_absolute() else Path(base) / v
+    if not p.is_file():
+        raise ValueError(f"file not found: {p}")
+    return str(p.resolve())
+
+
 class SeafloorConfig(_Strict):
     kind: Literal["flat", "plane", "fractal", "grid", "mesh"] = Field(
         "flat", description="Seafloor: flat, plane, fractal (seeded), grid (.npy/.csv) or mesh (STL/PLY/OBJ/GLB)."
@@ -123,16 +158,14 @@ class SeafloorConfig(_Strict):
     spacing_m: PositiveFloat = Field(2.0, description="grid: spacing of the file's heights; mesh: sampling (m).")
     origin_m: Point2 = Field((0.0, 0.0), description="grid: position of element [0, 0] (m).")
 
+    obstacles: list[ObstacleConfig] = Field(
+        default_factory=list, description="Fixed structures on the seafloor (wellheads, earlier landers)."
+    )
+
     @field_validator("file")
     @classmethod
     def _resolve(cls, v: str | None, info: ValidationInfo) -> str | None:
-        if v is None:
-            return v
-        base = (info.context or {}).get("base_dir")
-        p = Path(v) if base is None or Path(v).is_absolute() else Path(base) / v
-        if not p.is_file():
-            raise ValueError(f"file not found: {p}")
-        return str(p.resolve())
+        return _resolve_file(v, info)
 
     @model_validator(mode="after")
     def _check_file(self) -> SeafloorConfig:

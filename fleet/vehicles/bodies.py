@@ -104,6 +104,20 @@ def body_mesh(body, deployed: bool = False):
                        body.length_m or LANDER_HEIGHT_M, body.leg_length_m)  # fmt: skip
 
 
+def obstacle_mesh_of(obstacle):
+    """The mesh of a seafloor obstacle (z up, origin at the centre of its base)."""
+    import trimesh
+
+    if obstacle.kind == "box":
+        sx, sy, sz = obstacle.size_m
+        box = trimesh.creation.box(extents=[sx, sy, sz])
+        box.apply_translation([0.0, 0.0, sz / 2])
+        return box
+    from fleet.ocean.seafloor import load_mesh
+
+    return load_mesh(obstacle.file, watertight=True)
+
+
 def bounding_radius(mesh) -> float:
     """Radius of the sphere about the origin that holds the mesh (m)."""
     return float(np.max(np.linalg.norm(mesh.vertices, axis=1)))

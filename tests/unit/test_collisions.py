@@ -111,7 +111,7 @@ def test_events_parquet_written(tmp_path):
     r = CliRunner().invoke(app, ["run", str(SCENARIOS / "fleet" / "row_drop_5s.yaml"), "-n", "10", "--out", str(tmp_path), "-q"])
     assert r.exit_code == 0, r.output
     ev = pd.read_parquet(tmp_path / "events.parquet")
-    assert list(ev.columns) == ["time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged"]
+    assert list(ev.columns) == ["time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged", "obstacle"]
     assert len(ev) > 0 and (ev["vehicle_a"] < ev["vehicle_b"]).all()
 
 
@@ -128,3 +128,35 @@ def test_scenario_validation_of_collisions():
     with pytest.raises(fleet.InputError):
         validate_data(fleet.Scenario, {"schema_version": 1, "name": "x", "fleet": {"g": {"model": "basic"}},
                                        "collisions": {"outcome": "explode"}}, "<t>")  # fmt: skip
+
+
+def test_obstacles_are_hit_and_flagged():
+    sc = fleet.load_scenario(SCENARIOS / "landing" / "fractal_obstacles.yaml")
+    res = fleet.simulate(sc, trials=2000, workers=2)
+    ev = res.collisions
+    assert len(ev) > 0 and (ev["vehicle_b"] == -1).all() and set(ev["obstacle"]) <= {0, 1}
+    hit = res.landings.loc[res.landings["collided"], "trial"]
+    assert set(hit) == set(ev["trial"])
+    # the landers that touched the wellhead landed (or first touched it) within its reach
+    first = ev[ev["obstacle"] == 0].drop_duplicates("trial")
+    at = res.landings.set_index("trial").loc[first["trial"], ["x_m", "y_m"]]
+    assert (np.hypot(at["x_m"] - 15.0, at["y_m"]) < 6.0).all()
+
+
+def test_obstacle_mesh_must_be_watertight(tmp_path):
+    import trimesh
+    from typer.testing import CliRunner
+
+    from fleet.cli import app
+
+    open_box = trimesh.creation.box(extents=[1, 1, 1])
+    open_box.faces = open_box.faces[:-2]  # one side missing
+    open_box.export(tmp_path / "open.stl")
+    text = (SCENARIOS / "landing" / "fractal_obstacles.yaml").read_text().replace(
+        "      - kind: box\n        position_m: [0.0, 10.0]\n        size_m: [1.5, 1.5, 1.0]\n",
+        "      - kind: mesh\n        position_m: [0.0, 10.0]\n        file: open.stl\n")  # fmt: skip
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    r = CliRunner().invoke(app, ["validate", str(path)])
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1
+    assert "ocean.seafloor.obstacles.1" in r.stderr and "not watertight" in r.stderr
