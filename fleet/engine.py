@@ -115,6 +115,7 @@ class Params(NamedTuple):
     damage: np.ndarray  # (2,) damage on (0/1), damage speed (m/s)
     obstacles: np.ndarray  # (o, 7) bounding-sphere centre, radius, mesh origin (z up)
     obstacle_mesh: np.ndarray  # (o,) index into meshes
+    mesh_lowest_m: np.ndarray  # (meshes,) z of each mesh's lowest point (the vehicle's reference)
     dive_sigma_mps: np.ndarray  # (v,) spread of the nominal dive rate
     ou: np.ndarray  # (4,) shared field on (0/1), sigma (m/s), tau (s), correlation length (m)
     ou_modes: int
@@ -157,7 +158,10 @@ def build_params(scenario: Scenario) -> Params:
         meshes += [mf, md]
         folded += [len(meshes) - 2] * g.count
         deployed += [len(meshes) - 1] * g.count
-    radius = [max(bounding_radius(meshes[a]), bounding_radius(meshes[b])) for a, b in zip(folded, deployed, strict=True)]
+    # a vehicle's position is its body's lowest point (where it first touches the seafloor)
+    lowest = [float(m.vertices[:, 2].min()) for m in meshes]
+    radius = [max(bounding_radius(meshes[a], (0.0, 0.0, lowest[a])), bounding_radius(meshes[b], (0.0, 0.0, lowest[b])))
+              for a, b in zip(folded, deployed, strict=True)]  # fmt: skip
     obstacles, obstacle_mesh = [], []
     for ob in scenario.ocean.seafloor.obstacles:
         mesh = obstacle_mesh_of(ob)
@@ -167,6 +171,7 @@ def build_params(scenario: Scenario) -> Params:
         centre = origin + mesh.bounds.mean(axis=0)
         r = float(np.max(np.linalg.norm(mesh.vertices - mesh.bounds.mean(axis=0), axis=1)))
         obstacles.append([*centre, r, *origin])
+        lowest.append(0.0)  # an obstacle's origin is already its base
         meshes.append(mesh)
         obstacle_mesh.append(len(meshes) - 1)
     return Params(
@@ -207,6 +212,7 @@ def build_params(scenario: Scenario) -> Params:
         collide=bool(scenario.collisions.enabled and (len(bodies) > 1 or obstacles)),
         obstacles=np.asarray(obstacles, dtype=float).reshape(-1, 7),
         obstacle_mesh=np.asarray(obstacle_mesh, dtype=np.int64),
+        mesh_lowest_m=np.asarray(lowest, dtype=float),
         ou=np.array([1.0 if "ou" in current.kinds else 0.0, current.ou.sigma_mps, current.ou.tau_s,
                      current.ou.correlation_length_m]),  # fmt: skip
         ou_modes=current.ou.modes if "ou" in current.kinds else 1,
@@ -673,10 +679,12 @@ class Contacts:
         vb = np.maximum(ib, 0)  # b < 0: obstacle -1 - b
         mesh_b = np.where(ib < 0, p.obstacle_mesh[np.maximum(-1 - ib, 0)] if len(p.obstacle_mesh) else 0,
                           np.where(cand[:, CAND_LANDED_B] > 0, p.mesh_deployed[vb], p.mesh_folded[vb]))  # fmt: skip
+        for cols, mesh in ((slice(CAND_A0, CAND_A1 + 3), mesh_a), (slice(CAND_B0, CAND_B1 + 3), mesh_b)):
+            cand[:, cols][:, 2::3] -= p.mesh_lowest_m[mesh][:, None]  # z of both ends to the mesh origin
         near = self.narrow.cylinder_prefilter(cand, mesh_a, mesh_b)
         for row, ma, mb in zip(cand[near], mesh_a[near], mesh_b[near], strict=True):
             i, a, b, k = int(row[CAND_TRIAL]), int(row[CAND_A]), int(row[CAND_B]), int(row[CAND_STEP])
-            a0, a1 = row[CAND_A0:CAND_A0 + 3], row[CAND_A1:CAND_A1 + 3]
+            a0, a1 = row[CAND_A0:CAND_A0 + 3], row[CAND_A1:CAND_A1 + 3]  # mesh origins (shifted above)
             b0, b1 = row[CAND_B0:CAND_B0 + 3], row[CAND_B1:CAND_B1 + 3]
             tau = row[CAND_TAU]
             if not self.narrow.collide_swept(a, b, a0, a1, b0, b1, tau, ma, mb):

@@ -118,6 +118,6 @@ def obstacle_mesh_of(obstacle):
     return load_mesh(obstacle.file, watertight=True)
 
 
-def bounding_radius(mesh) -> float:
-    """Radius of the sphere about the origin that holds the mesh (m)."""
-    return float(np.max(np.linalg.norm(mesh.vertices, axis=1)))
+def bounding_radius(mesh, about=(0.0, 0.0, 0.0)) -> float:
+    """Radius of the sphere about a point (default the origin) that holds the mesh (m)."""
+    return float(np.max(np.linalg.norm(mesh.vertices - np.asarray(about), axis=1)))
