@@ -14,6 +14,7 @@ them as BVH models; their bounding radius feeds the broad phase.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -96,8 +97,9 @@ def lander_mesh(legs: bool, deployed: bool = False, diameter_m: float = LANDER_D
     return trimesh.util.concatenate(parts)
 
 
+@lru_cache(maxsize=64)
 def body_mesh(body, deployed: bool = False):
-    """The mesh of a scenario body (``fleet.<group>.body``)."""
+    """The mesh of a scenario body (``fleet.<group>.body``); cached, so do not modify it."""
     if body.kind == "glider":
         return glider_mesh(body.length_m or GLIDER_LENGTH_M, body.diameter_m or GLIDER_DIAMETER_M, body.span_m)
     return lander_mesh(body.kind == "lander_legs", deployed, body.diameter_m or LANDER_DIAMETER_M,
