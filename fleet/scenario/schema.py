@@ -11,12 +11,12 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     ConfigDict,
     Field,
     Strict,
     ValidationInfo,
-    field_validator,
     model_validator,
 )
 
@@ -108,18 +108,26 @@ class CurrentConfig(_Strict):
     )
 
 
+def _resolve_file(v: str, info: ValidationInfo) -> str:
+    """A path relative to the scenario file, which must exist."""
+    base = (info.context or {}).get("base_dir")
+    p = Path(v) if base is None or Path(v).is_absolute() else Path(base) / v
+    if not p.is_file():
+        raise ValueError(f"file not found: {p}")
+    return str(p.resolve())
+
+
+#: a file named in a scenario: resolved against the scenario's folder, checked to exist
+ScenarioFile = Annotated[str, AfterValidator(_resolve_file)]
+
+
 class ObstacleConfig(_Strict):
     kind: Literal["box", "mesh"] = Field("box", description="A box, or a watertight mesh file (z up, origin at its base).")
     position_m: Point2 = Field((0.0, 0.0), description="Where it stands on the seafloor (x east, y north, m).")
     size_m: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = Field(
         (2.0, 2.0, 2.0), strict=False, description="box: size in x, y and height (m)."
     )
-    file: str | None = Field(None, description="mesh: the file, relative to the scenario file.")
-
-    @field_validator("file")
-    @classmethod
-    def _resolve(cls, v: str | None, info: ValidationInfo) -> str | None:
-        return _resolve_file(v, info)
+    file: ScenarioFile | None = Field(None, description="mesh: the file, relative to the scenario file.")
 
     @model_validator(mode="after")
     def _check_mesh(self) -> ObstacleConfig:
@@ -130,17 +138,6 @@ class ObstacleConfig(_Strict):
                 raise ValueError("a mesh obstacle needs a file")
             load_mesh(self.file, watertight=True)
         return self
-
-
-def _resolve_file(v: str | None, info: ValidationInfo) -> str | None:
-    """A path relative to the scenario file, which must exist."""
-    if v is None:
-        return v
-    base = (info.context or {}).get("base_dir")
-    p = Path(v) if base is None or Path(v).is_absolute() else Path(base) / v
-    if not p.is_file():
-        raise ValueError(f"file not found: {p}")
-    return str(p.resolve())
 
 
 class SeafloorConfig(_Strict):
@@ -154,18 +151,13 @@ class SeafloorConfig(_Strict):
     seed: int = Field(0, ge=0, description="fractal: seed of the terrain (the same terrain in every trial).")
     extent_m: PositiveFloat = Field(1000.0, description="plane/fractal: half-width of the generated grid (m).")
     resolution_m: PositiveFloat = Field(2.0, description="plane/fractal: grid spacing (m).")
-    file: str | None = Field(None, description="grid/mesh: the file, relative to the scenario file.")
+    file: ScenarioFile | None = Field(None, description="grid/mesh: the file, relative to the scenario file.")
     spacing_m: PositiveFloat = Field(2.0, description="grid: spacing of the file's heights; mesh: sampling (m).")
     origin_m: Point2 = Field((0.0, 0.0), description="grid: position of element [0, 0] (m).")
 
     obstacles: list[ObstacleConfig] = Field(
         default_factory=list, description="Fixed structures on the seafloor (wellheads, earlier landers)."
     )
-
-    @field_validator("file")
-    @classmethod
-    def _resolve(cls, v: str | None, info: ValidationInfo) -> str | None:
-        return _resolve_file(v, info)
 
     @model_validator(mode="after")
     def _check_file(self) -> SeafloorConfig:
