@@ -16,6 +16,7 @@ import numpy as np
 
 from fleet.acoustics.channel import CH_BUSY
 from fleet.engine import Params
+from fleet.landing import rest
 from fleet.ocean.seafloor import Heightfield
 from fleet.scenario import Scenario, scenario_sha256
 from fleet.scoring import placement_summary
@@ -28,7 +29,7 @@ LANDING_COLUMNS = (
     "trial", "vehicle", "group", "target_x_m", "target_y_m", "x_m", "y_m",
     "error_x_m", "error_y_m", "error_m", "drop_time_s", "landing_time_s", "descent_time_s",
     "impact_speed_mps", "fixes", "mean_fix_interval_s", "max_fix_interval_s", "mean_fix_age_s",
-    "seafloor_depth_m", "slope_deg", "tilt_deg", "upright", "legs_deployed", "impact_energy_j",
+    "seafloor_depth_m", "rest_depth_m", "altitude_at_landing_m", "slope_deg", "tilt_deg", "upright", "legs_deployed", "impact_energy_j",
     "replies_lost", "replies_collided", "collided", "damaged", "landed",
 )  # fmt: skip
 COLLISION_COLUMNS = ("time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged", "obstacle")
@@ -68,11 +69,16 @@ class Results:
             age = np.where(s.held_s > 0, s.age_sum_s / s.held_s, np.nan)
         # landing contact: the slope under the body; legs level it up to their limit
         p = self.params
-        if p.floor_geo[2] > 0:
+        slope = np.zeros(s.depth_m.shape)
+        rest_depth = s.depth_m.copy()
+        if p.floor_geo[2] > 0:  # rough ground: rest on the mesh's first contact, tilt from the footprint
             floor = Heightfield(p.floor_geo[0], p.floor_geo[1], p.floor_geo[2], p.floor_grid)
-            slope = floor.slope_deg_at(s.pos_m[..., 0], s.pos_m[..., 1])
-        else:
-            slope = np.zeros(s.depth_m.shape)
+            for m in np.unique(p.mesh_deployed):
+                cols = np.flatnonzero(p.mesh_deployed == m)
+                xs, ys = s.pos_m[:, cols, 0].ravel(), s.pos_m[:, cols, 1].ravel()
+                depth, sl = rest(floor, p.meshes[m], xs, ys)
+                rest_depth[:, cols] = depth.reshape(-1, len(cols))
+                slope[:, cols] = sl.reshape(-1, len(cols))
         legs = p.legs & ~s.legs_failed
         tilt = np.where(legs, np.maximum(0.0, slope - p.legs_max_slope_deg), slope)
         landed = s.status == LANDED
@@ -82,6 +88,8 @@ class Results:
             if b >= 0:  # b = -1: an obstacle
                 hit[trial, b] = True
         return {
+            "rest_depth_m": np.where(landed, rest_depth, np.nan),
+            "altitude_at_landing_m": np.where(landed, s.depth_m - rest_depth, np.nan),
             "collided": hit,
             "slope_deg": np.where(landed, slope, np.nan),
             "tilt_deg": np.where(landed, tilt, np.nan),
@@ -131,6 +139,8 @@ class Results:
                     "max_fix_interval_s": pv["max_fix_interval_s"].ravel(),
                     "mean_fix_age_s": pv["mean_fix_age_s"].ravel(),
                     "seafloor_depth_m": np.where(s.status == LANDED, s.depth_m, np.nan).ravel(),
+                    "rest_depth_m": pv["rest_depth_m"].ravel(),
+                    "altitude_at_landing_m": pv["altitude_at_landing_m"].ravel(),
                     "slope_deg": pv["slope_deg"].ravel(),
                     "tilt_deg": pv["tilt_deg"].ravel(),
                     "upright": pv["upright"].ravel(),

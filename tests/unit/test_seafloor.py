@@ -113,3 +113,30 @@ def test_bad_seafloor_files_are_one_line_errors(tmp_path, case, content, words):
     r = CliRunner().invoke(app, ["validate", str(path)])
     assert r.exit_code == 2 and r.stderr.count("\n") == 1, r.output
     assert r.stderr.startswith(f"{path}:") and "ocean.seafloor" in r.stderr and words in r.stderr
+
+
+def test_a_frame_rests_on_its_up_slope_edge():
+    # a plain 1 m frame on a 20 degree plane rests on its rim: its centre stays r tan(20) up
+    L = fleet.simulate(fleet.load_scenario(LANDING / "slope20_no_legs.yaml"), trials=50).landings
+    assert np.allclose(L["altitude_at_landing_m"], 0.5 * math.tan(math.radians(20.0)), atol=0.005)
+    flat = fleet.simulate(fleet.load_scenario(BASE), trials=20).landings
+    assert np.allclose(flat["altitude_at_landing_m"], 0.0) and np.allclose(flat["rest_depth_m"], 4000.0)
+
+
+@pytest.mark.parametrize("name", ["slope20_no_legs.yaml", "fractal.yaml"])
+def test_rest_position_is_first_contact_by_fcl(name):
+    """At rest the body touches the terrain mesh: 2 cm lower it penetrates, 2 cm higher it is clear."""
+    from fleet.collisions import NarrowPhase
+    from fleet.vehicles.bodies import body_mesh
+
+    sc = fleet.load_scenario(LANDING / name)
+    res = fleet.simulate(sc, trials=6)
+    floor = build_heightfield(sc.ocean.seafloor, sc.ocean.depth_m)
+    terrain = floor.to_mesh(max_cells=max(floor.depth_m.shape))  # every grid cell: the same surface
+    body = body_mesh(next(iter(sc.fleet.values())).body, deployed=True)
+    narrow = NarrowPhase([body, terrain], np.array([0, 1]))
+    lowest = body.vertices[:, 2].min()
+    for _, row in res.landings.iterrows():
+        origin_z = -row["rest_depth_m"] - lowest  # the mesh origin sits above its lowest point
+        at = lambda dz: narrow.collide(0, 1, [row["x_m"], row["y_m"], origin_z + dz], [0.0, 0.0, 0.0])  # noqa: E731
+        assert at(-0.02) and not at(0.02)
