@@ -7,7 +7,7 @@ basic model, once with bearing noise only and once with current noise only.
 
 sigma_w enters Eq. 3.2 as a diffusion strength (the step's noise is
 sigma_w sqrt(dt) N(0, 1), units m / sqrt(s)), so sigma_w / zdot is not
-dimensionless and a time scale is missing. The analytic result of MODELS.md
+dimensionless and a time scale is missing. The analytic result of docs/models.md
 3.1, Var = sigma_w^2 D / (zdot (1 + 2K)), predicts sigma_E / D ~ D^(-1/2)
 for current noise: the collapse fails, and the group that restores it is
 Pi_w = sigma_w / sqrt(zdot D). Bearing noise alone gives sigma_E proportional
@@ -36,7 +36,8 @@ def sigma_over_d(depth_m: float, sigma_alpha: float, sigma_w: float, trials: int
     sc = thesis_scenario("basic", 2.0, sigma_alpha, sigma_w, trials, 5)
     sc = sc.model_copy(update={"ocean": sc.ocean.model_copy(update={"depth_m": depth_m})})
     _, state = engine.run(sc, workers=2)
-    s, n = pooled_axis_sigma(state.pos_m[..., 0], state.pos_m[..., 1])
+    pos = state.vehicles.pos_m
+    s, n = pooled_axis_sigma(pos[..., 0], pos[..., 1])
     return s / depth_m, s / depth_m / math.sqrt(2 * (n - 1))  # value, standard error
 
 

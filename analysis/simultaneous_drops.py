@@ -1,6 +1,6 @@
 """Thesis Figure 2-4: probability that at least one of N simultaneous drops lands within r.
 
-Deployment concept 3 (MODELS.md 2): drop N landers per target, keep the closest.
+Deployment concept 3 (docs/models.md 2): drop N landers per target, keep the closest.
 For independent drops, P(at least one within r) = 1 - (1 - p(r))^N. With a
 circular normal landing error of per-axis sigma, p(r) = 1 - exp(-r^2 / (2 sigma^2))
 (Rayleigh). The simulated curves use the passive reference lander
@@ -41,7 +41,7 @@ def main() -> None:
         sc = fleet.load_scenario(path, overrides={"fleet.lander.count": n})
         res = fleet.simulate(sc, trials=args.trials, seed=2)
         closest = res.landings.groupby("trial")["error_m"].min().to_numpy()
-        sigma = sc.fleet["lander"].sway_sigma_mps * np.sqrt(sc.ocean.depth_m / sc.fleet["lander"].dive_rate_mps)
+        sigma = sc.fleet["lander"].sway_sigma_m_per_sqrt_s * np.sqrt(sc.ocean.depth_m / sc.fleet["lander"].dive_rate_mps)
         analytic = 1.0 - np.exp(-(r**2) / (2 * sigma**2) * n)  # 1 - (1 - p)^N with Rayleigh p
         simulated = (closest[None, :] <= r[:, None]).mean(axis=1)
         (line,) = ax.plot(r, analytic, label=f"N = {n}, analytic")

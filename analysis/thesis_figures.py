@@ -54,7 +54,7 @@ def contour_figure(df, zdot: float, depth_m: float, title: str, path: Path) -> N
     fig, axes = plt.subplots(2, 2, figsize=(10, 8), sharex=True, sharey=True, constrained_layout=True)
     for ax, k in zip(axes.ravel(), gains, strict=False):
         sub = df[df["fleet.glider.control.gain"] == k]
-        piv = sub.pivot_table(index="navigation.bearing_sigma_deg", columns="ocean.current.sigma_mps", values="z")
+        piv = sub.pivot_table(index="navigation.bearing_sigma_deg", columns="ocean.current.sigma_m_per_sqrt_s", values="z")
         x = np.log10(piv.columns.to_numpy() / zdot)
         y = piv.index.to_numpy()
         cs = ax.contourf(x, y, piv.to_numpy(), levels=levels, cmap="viridis")

@@ -4,7 +4,7 @@ Public API::
 
     import fleet
     sc = fleet.load_scenario("scenarios/thesis/basic_kinematic.yaml",
-                             overrides={"ocean.current.sigma_mps": 0.2})
+                             overrides={"ocean.current.sigma_m_per_sqrt_s": 0.2})
     res = fleet.simulate(sc, trials=10_000, seed=1, workers=2)
     res.summary["sigma_x_m"], res.landings.head()
 """
@@ -18,13 +18,13 @@ try:
 except PackageNotFoundError:  # running from a source tree
     __version__ = "0.0.0+unknown"
 
-from fleet._kernel_cache import ensure_consistent  # noqa: E402
+from fleet._kernel_cache import kernel_cache  # noqa: E402
 
-ensure_consistent()  # before any compiled kernel is loaded from the cache
-
-from fleet.api import default_scenario_path, simulate  # noqa: E402
-from fleet.results import Results  # noqa: E402
-from fleet.scenario import InputError, Scenario, load_scenario  # noqa: E402
+with kernel_cache():  # every compiled module is imported here (see fleet._kernel_cache)
+    from fleet import engine  # noqa: E402, F401
+    from fleet.api import default_scenario_path, simulate  # noqa: E402
+    from fleet.results import Results  # noqa: E402
+    from fleet.scenario import InputError, Scenario, load_scenario  # noqa: E402
 
 __all__ = [
     "InputError",

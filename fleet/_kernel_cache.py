@@ -1,40 +1,87 @@
-"""Keep numba's on-disk cache consistent across the package's compiled modules.
+"""Where numba keeps the compiled kernels: a cache directory named by the package's source digest.
 
 numba invalidates a cached function only when its own source file changes,
-not when a compiled function it calls (in another module) does; a stale
-cache then runs old machine code against new array layouts. Before any
-kernel is compiled, this compares a hash of every module holding compiled
-code with the one stored beside the cache and clears the package's cache
-files when they differ.
+not when a compiled function it calls (in another module), or a constant it
+reads, does; a stale cache then runs old machine code against new records.
+Instead of clearing files, fleet points numba's cache at a directory whose
+name is a digest of every module of the package (:func:`source_digest`), so
+a changed package never meets an old cache, on a writable install or a
+read-only one:
+
+* ``$NUMBA_CACHE_DIR/fleet-<digest>`` when the user set NUMBA_CACHE_DIR;
+* else ``<package>/__pycache__/numba-<digest>`` when the package is writable;
+* else ``$XDG_CACHE_HOME/fleet/numba-<digest>`` (default ``~/.cache``).
+
+Other digests' directories beside it are removed (best effort). The setting
+holds only while fleet's compiled modules are imported (:func:`kernel_cache`),
+so other numba users in the process keep their own cache location.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
+import shutil
+from contextlib import contextmanager
+from functools import lru_cache
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent
-KERNEL_MODULES = ("engine.py", "acoustics/usbl.py", "acoustics/channel.py", "guidance/control.py",
-                  "guidance/__init__.py", "vehicles/kinematic.py", "vehicles/__init__.py",
-                  "constants.py", "state.py", "ocean/seafloor.py", "ocean/currents.py",
-                  "collisions.py")  # fmt: skip
 
 
-def ensure_consistent() -> None:
-    digest = hashlib.sha256()
-    for name in KERNEL_MODULES:
-        digest.update((ROOT / name).read_bytes())
-    stamp = ROOT / "__pycache__" / "kernels.sha256"
-    want = digest.hexdigest()
+@lru_cache(maxsize=1)
+def source_digest() -> str:
+    """SHA-256 (hex) of every Python module of the package, by relative path and content."""
+    h = hashlib.sha256()
+    for f in sorted(ROOT.rglob("*.py")):
+        h.update(str(f.relative_to(ROOT)).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def _writable(d: Path) -> bool:
     try:
-        if stamp.read_text() == want:
-            return
+        d.mkdir(parents=True, exist_ok=True)
+        probe = d / f".probe-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+        return True
+    except OSError:
+        return False
+
+
+def cache_dir() -> Path:
+    """This version's cache directory (see the module docstring); created if it can be."""
+    tag = source_digest()[:16]
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        return Path(user) / f"fleet-{tag}"
+    local = ROOT / "__pycache__" / f"numba-{tag}"
+    if _writable(local):
+        return local
+    home = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return home / "fleet" / f"numba-{tag}"
+
+
+def _remove_stale(current: Path) -> None:
+    prefix = current.name.split("-")[0] + "-"
+    try:
+        for d in current.parent.iterdir():
+            if d.is_dir() and d.name.startswith(prefix) and d != current:
+                shutil.rmtree(d, ignore_errors=True)
     except OSError:
         pass
+
+
+@contextmanager
+def kernel_cache():
+    """Import fleet's compiled modules inside this block: their numba cache is :func:`cache_dir`."""
+    from numba.core import config
+
+    where = cache_dir()
+    _remove_stale(where)
+    before = config.CACHE_DIR
+    config.CACHE_DIR = str(where)
     try:
-        for f in ROOT.rglob("__pycache__/*.nb[ic]"):
-            f.unlink(missing_ok=True)
-        stamp.parent.mkdir(exist_ok=True)
-        stamp.write_text(want)
-    except OSError:  # a read-only install: numba falls back to its user cache
-        pass
+        yield where
+    finally:
+        config.CACHE_DIR = before

@@ -27,6 +27,25 @@ app = typer.Typer(
 EXIT_INPUT = 2
 
 
+@app.callback()
+def _setup() -> None:
+    """fleet: simulate deploying landers and vertical gliders from one ship."""
+    import warnings
+
+    from fleet.scenario import SchemaMigrationWarning
+
+    default = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, SchemaMigrationWarning):  # one line on stderr, as the tool's own words
+            typer.echo(f"note: {message}", err=True)
+        else:
+            default(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+    warnings.simplefilter("always", SchemaMigrationWarning)
+
+
 def _fail(err: Exception) -> None:
     typer.echo(str(err).replace("\n", " "), err=True)
     raise typer.Exit(EXIT_INPUT)
@@ -105,6 +124,11 @@ def run(
         _fail(err)
     workers = workers or os.cpu_count() or 1
     start = time.perf_counter()
+    external = [name for name, g in sc.fleet.items() if g.control.law == "external"]
+    if external:
+        _fail(InputError(str(scenario or "default"), None, f"fleet.{external[0]}.control.law",
+                         "'external' needs a controller: drive it with fleet.engine.step(..., commands=...) "
+                         "or the multi-agent environment, not fleet run"))  # fmt: skip
     with _progress(f"{sc.name}", quiet) as update:
         res = simulate(sc, trials=trials, seed=seed, workers=workers, progress=update, log_trials=logged)
     elapsed = time.perf_counter() - start

@@ -18,18 +18,87 @@ Positions are 3-D in the local frame with z up (z = -depth).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
-#: columns of a candidate row: trial, pair, time fraction of closest approach, the step,
-#: both bodies' positions (x, y, z) at the step's start and end, whether each was landed
-(CAND_TRIAL, CAND_A, CAND_B, CAND_TAU, CAND_STEP, CAND_A0, CAND_A1, CAND_B0, CAND_B1,
- CAND_LANDED_A, CAND_LANDED_B) = (0, 1, 2, 3, 4, 5, 8, 11, 14, 17, 18)  # fmt: skip
-N_CAND = 19
+from fleet._jit import compiled, optional
+from fleet.modes import ModeEnum
+from fleet.state import Status
 
 
-@njit(cache=True)
+class Outcome(ModeEnum):
+    record = 0, "contacts are events only"
+    damage = (
+        1,
+        "a contact disables a glider's steering with probability 1 - exp(-(v / damage_speed_mps)^2), "
+        "v the relative speed",
+    )
+
+
+class BodyParams(NamedTuple):
+    """The broad phase's constants: bounding radii (v,) about each vehicle's reference point,
+    obstacles (o, 7) (bounding-sphere centre x, y, z with z up, its radius, the mesh's origin x, y, z)."""
+
+    radius_m: np.ndarray
+    reach_max_m: float
+    obstacles: np.ndarray
+
+
+class Candidates(NamedTuple):
+    """Scratch rows of candidate pairs handed from the compiled broad phase to the narrow phase.
+
+    Row r: trial, vehicles a < b (b = -1 - o for obstacle o), the step, the
+    time fraction of closest approach ``tau``, both bodies' reference points
+    (x, y, z up) at the step's start and end, whether each was landed.
+    ``count[0]`` rows were found (rows past the capacity are counted, not stored).
+    """
+
+    trial: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    step: np.ndarray
+    tau: np.ndarray
+    a0: np.ndarray
+    a1: np.ndarray
+    b0: np.ndarray
+    b1: np.ndarray
+    landed_a: np.ndarray
+    landed_b: np.ndarray
+    count: np.ndarray
+    next_moving: np.ndarray  # (v + 1,) int64 scratch of the broad phase
+
+    ROWS = ("trial", "a", "b", "step", "tau", "a0", "a1", "b0", "b1", "landed_a", "landed_b")
+
+    @classmethod
+    def empty(cls, capacity: int, vehicles: int) -> Candidates:
+        m = int(capacity)
+        ints = lambda: np.zeros(m, np.int64)  # noqa: E731
+        xyz = lambda: np.zeros((m, 3))  # noqa: E731
+        return cls(ints(), ints(), ints(), ints(), np.zeros(m), xyz(), xyz(), xyz(), xyz(),
+                   np.zeros(m, np.bool_), np.zeros(m, np.bool_), np.zeros(1, np.int64),
+                   np.zeros(vehicles + 1, np.int64))  # fmt: skip
+
+    def rows(self, stop: int) -> Candidates:
+        """The first ``stop`` rows (copies), with their own count."""
+        return self._replace(count=np.array([stop], np.int64),
+                             **{name: getattr(self, name)[:stop].copy() for name in self.ROWS})  # fmt: skip
+
+
+class Contact(NamedTuple):
+    """One contact, from the step two bodies first touch until they part."""
+
+    time_s: float
+    trial: int
+    vehicle_a: int
+    vehicle_b: int  # -1: an obstacle
+    relative_speed_mps: float
+    phase: str  # "water" or "landing"
+    damaged: int  # bit 1: a was damaged, bit 2: b
+    obstacle: int  # -1: another vehicle
+
+
+@compiled
 def closest_approach(ax0, ay0, az0, ax1, ay1, az1, bx0, by0, bz0, bx1, by1, bz1):
     """(distance, tau) of the closest approach of two points moving linearly over tau in [0, 1]."""
     rx, ry, rz = bx0 - ax0, by0 - ay0, bz0 - az0
@@ -44,118 +113,168 @@ def closest_approach(ax0, ay0, az0, ax1, ay1, az1, bx0, by0, bz0, bx1, by1, bz1)
     return math.sqrt(dx * dx + dy * dy + dz * dz), tau
 
 
-@njit(cache=True)
-def broad_phase(pos0, pos1, depth0, depth1, radius, status, landing_time, t, k, order, out, start):
-    """Append this step's candidate pairs to ``out`` (m, N_CAND) from row ``start``.
+@compiled
+def _moving(rv, t):
+    """Falling, or landed during the step that began at t (landed earlier: resting, already checked)."""
+    st = rv.status
+    return st == Status.FALLING or (st == Status.LANDED and rv.landing_time_s >= t)
 
-    Returns the new row count (rows past m are counted, not stored). Each row
-    keeps the poses the narrow phase needs, so candidates of many steps can be
-    decided at once (``k`` is the step's number).
 
-    pos0/pos1 (n, v, 2), depth0/depth1 (n, v): positions at the step's start
-    and end; radius (v,): bounding radii; status (n, v): PENDING (3) vehicles
-    are on deck and skipped, as are pairs that were both on the bottom before
-    time t (checked when the later one landed). ``order`` (n, v) keeps each
-    trial's vehicles sorted by depth (insertion sort: they move little per
-    step), so only neighbours in depth are compared (sweep and prune).
-    """
-    n, v = depth1.shape
-    m = out.shape[0]
-    count = start
-    reach_max = 2.0 * np.max(radius)
-    for i in range(n):
-        o = order[i]
-        for q in range(1, v):  # insertion sort by depth at the step's end
-            key = o[q]
-            r = q - 1
-            while r >= 0 and depth1[i, o[r]] > depth1[i, key]:
-                o[r + 1] = o[r]
-                r -= 1
-            o[r + 1] = key
-        for qa in range(v):
-            a = o[qa]
-            if status[i, a] == 3:
-                continue
-            za0, za1 = -depth0[i, a], -depth1[i, a]
-            move_a = abs(depth1[i, a] - depth0[i, a])
-            for qb in range(qa + 1, v):
-                b = o[qb]
-                gap = depth1[i, b] - depth1[i, a]
-                if gap > reach_max + move_a + abs(depth1[i, b] - depth0[i, b]) + 2.0:
-                    break  # sorted: every later one is deeper still
-                if status[i, b] == 3:
-                    continue
-                if status[i, a] == 1 and status[i, b] == 1 and landing_time[i, a] < t and landing_time[i, b] < t:
-                    continue
-                reach = radius[a] + radius[b]
-                zb0, zb1 = -depth0[i, b], -depth1[i, b]
-                if min(za0, za1) - max(zb0, zb1) > reach or min(zb0, zb1) - max(za0, za1) > reach:
-                    continue
-                d, tau = closest_approach(
-                    pos0[i, a, 0], pos0[i, a, 1], za0, pos1[i, a, 0], pos1[i, a, 1], za1,
-                    pos0[i, b, 0], pos0[i, b, 1], zb0, pos1[i, b, 0], pos1[i, b, 1], zb1,
-                )  # fmt: skip
-                if d < reach:
-                    lo, hi = (a, b) if a < b else (b, a)
-                    if count < m:
-                        row = out[count]
-                        row[CAND_TRIAL] = i
-                        row[CAND_A] = lo
-                        row[CAND_B] = hi
-                        row[CAND_TAU] = tau
-                        row[CAND_STEP] = k
-                        for col, j in ((CAND_A0, lo), (CAND_B0, hi)):
-                            row[col] = pos0[i, j, 0]
-                            row[col + 1] = pos0[i, j, 1]
-                            row[col + 2] = -depth0[i, j]
-                            row[col + 3] = pos1[i, j, 0]
-                            row[col + 4] = pos1[i, j, 1]
-                            row[col + 5] = -depth1[i, j]
-                        row[CAND_LANDED_A] = 1.0 if status[i, lo] == 1 else 0.0
-                        row[CAND_LANDED_B] = 1.0 if status[i, hi] == 1 else 0.0
-                    count += 1
+@compiled
+def _put(ends, row, rv, start):
+    """A vehicle's reference point (z up) at the step's start or end into a candidate row."""
+    if start:
+        ends[row, 0], ends[row, 1], ends[row, 2] = rv.prev_pos_m[0], rv.prev_pos_m[1], -rv.prev_depth_m
+    else:
+        ends[row, 0], ends[row, 1], ends[row, 2] = rv.pos_m[0], rv.pos_m[1], -rv.depth_m
+
+
+@compiled
+def _store(cand, row, i, lo, hi, tau, k, veh):
+    cand.trial[row] = i
+    cand.a[row] = lo
+    cand.b[row] = hi
+    cand.tau[row] = tau
+    cand.step[row] = k
+    _put(cand.a0, row, veh[i, lo], True)
+    _put(cand.a1, row, veh[i, lo], False)
+    _put(cand.b0, row, veh[i, hi], True)
+    _put(cand.b1, row, veh[i, hi], False)
+    cand.landed_a[row] = veh[i, lo].status == Status.LANDED
+    cand.landed_b[row] = veh[i, hi].status == Status.LANDED
+
+
+@compiled
+def _sort_by_depth(o, veh, i):
+    """Insertion sort of trial i's vehicles by depth at the step's end (they move little per step)."""
+    for q in range(1, o.shape[0]):
+        key = o[q]
+        r = q - 1
+        while r >= 0 and veh[i, o[r]].depth_m > veh[i, key].depth_m:
+            o[r + 1] = o[r]
+            r -= 1
+        o[r + 1] = key
+
+
+@compiled
+def _pair(cand, count, i, a, b, k, bodies, veh):
+    """Test the pair (a, b) of trial i; store it as a candidate; return the new count."""
+    ra, rb = veh[i, a], veh[i, b]
+    reach = bodies.radius_m[a] + bodies.radius_m[b]
+    za0, za1, zb0, zb1 = -ra.prev_depth_m, -ra.depth_m, -rb.prev_depth_m, -rb.depth_m
+    if min(za0, za1) - max(zb0, zb1) > reach or min(zb0, zb1) - max(za0, za1) > reach:
+        return count
+    d, tau = closest_approach(
+        ra.prev_pos_m[0], ra.prev_pos_m[1], za0, ra.pos_m[0], ra.pos_m[1], za1,
+        rb.prev_pos_m[0], rb.prev_pos_m[1], zb0, rb.pos_m[0], rb.pos_m[1], zb1,
+    )  # fmt: skip
+    if d < reach:
+        if count < cand.trial.shape[0]:
+            _store(cand, count, i, min(a, b), max(a, b), tau, k, veh)
+        count += 1
     return count
 
 
-@njit(cache=True)
-def obstacle_phase(pos0, pos1, depth0, depth1, radius, status, obstacles, k, out, start):
-    """Append vehicle-obstacle candidates (swept sphere against a fixed sphere) from row ``start``.
+@compiled
+def broad_phase(k, t, bodies, veh, order, cand):
+    """Append step k's (it began at t) candidate pairs of vehicles to ``cand``; return the row count.
 
-    obstacles (o, 7): bounding-sphere centre x, y, z (z up), its radius, and the
-    mesh's origin x, y, z. A candidate's ``b`` is -1 - (obstacle index).
-    Returns the new row count.
+    For each trial with a body moving in the step, vehicles are kept sorted
+    by depth (``order``, a state: insertion sort, since they move little per
+    step) and each is compared with its neighbours in depth only (sweep and
+    prune); a resting body (landed in an earlier step) is compared only with
+    moving ones. A pair whose centres' closest approach over the step (their
+    relative motion is linear) comes within the sum of the bounding radii is a
+    candidate, so motion within the step is swept. Vehicles on deck are skipped.
     """
-    n, v = depth1.shape
-    m = out.shape[0]
-    count = start
+    n, v = veh.shape
+    count = cand.count[0]
+    nxt = cand.next_moving  # (v + 1,) scratch: the next moving vehicle at or after each sorted position
+    for i in range(n):
+        max_move = -1.0
+        for j in range(v):
+            if _moving(veh[i, j], t):
+                max_move = max(max_move, abs(veh[i, j].depth_m - veh[i, j].prev_depth_m))
+        if max_move < 0.0:
+            continue  # nothing moves in this trial
+        o = order[i]
+        _sort_by_depth(o, veh, i)
+        nxt[v] = v
+        for q in range(v - 1, -1, -1):
+            nxt[q] = q if _moving(veh[i, o[q]], t) else nxt[q + 1]
+        for qa in range(v):
+            a = o[qa]
+            ra = veh[i, a]
+            if ra.status == Status.PENDING:
+                continue
+            resting = not _moving(ra, t)
+            bound = bodies.reach_max_m + abs(ra.depth_m - ra.prev_depth_m) + max_move + 2.0
+            qb = nxt[qa + 1] if resting else qa + 1
+            while qb < v:
+                b = o[qb]
+                if veh[i, b].depth_m - ra.depth_m > bound:
+                    break  # sorted: every later one is deeper still
+                if veh[i, b].status != Status.PENDING:
+                    count = _pair(cand, count, i, a, b, k, bodies, veh)
+                qb = nxt[qb + 1] if resting else qb + 1
+    cand.count[0] = count
+    return count
+
+
+@compiled
+def obstacle_phase(k, bodies, veh, cand):
+    """Append step k's vehicle-obstacle candidates (swept sphere against a fixed sphere); return the count.
+
+    A candidate's ``b`` is -1 - (obstacle index); its b ends hold the obstacle mesh's origin.
+    """
+    obstacles = bodies.obstacles
+    n, v = veh.shape
+    m = cand.trial.shape[0]
+    count = cand.count[0]
     for i in range(n):
         for a in range(v):
-            if status[i, a] == 3 or (status[i, a] == 1 and depth0[i, a] == depth1[i, a]):
+            ra = veh[i, a]
+            if ra.status == Status.PENDING or (ra.status == Status.LANDED and ra.prev_depth_m == ra.depth_m):
                 continue  # on deck, or resting on the bottom since an earlier step
-            za0, za1 = -depth0[i, a], -depth1[i, a]
+            za0, za1 = -ra.prev_depth_m, -ra.depth_m
             for o in range(obstacles.shape[0]):
                 ox, oy, oz, ro = obstacles[o, 0], obstacles[o, 1], obstacles[o, 2], obstacles[o, 3]
-                reach = radius[a] + ro
+                reach = bodies.radius_m[a] + ro
                 if min(za0, za1) - oz > reach or oz - max(za0, za1) > reach:
                     continue
-                d, tau = closest_approach(pos0[i, a, 0], pos0[i, a, 1], za0, pos1[i, a, 0], pos1[i, a, 1], za1,
+                d, tau = closest_approach(ra.prev_pos_m[0], ra.prev_pos_m[1], za0, ra.pos_m[0], ra.pos_m[1], za1,
                                           ox, oy, oz, ox, oy, oz)  # fmt: skip
                 if d < reach:
                     if count < m:
-                        row = out[count]
-                        row[CAND_TRIAL] = i
-                        row[CAND_A] = a
-                        row[CAND_B] = -1 - o
-                        row[CAND_TAU] = tau
-                        row[CAND_STEP] = k
-                        row[CAND_A0], row[CAND_A0 + 1], row[CAND_A0 + 2] = pos0[i, a, 0], pos0[i, a, 1], za0
-                        row[CAND_A1], row[CAND_A1 + 1], row[CAND_A1 + 2] = pos1[i, a, 0], pos1[i, a, 1], za1
-                        for col in (CAND_B0, CAND_B1):
-                            row[col], row[col + 1], row[col + 2] = obstacles[o, 4], obstacles[o, 5], obstacles[o, 6]
-                        row[CAND_LANDED_A] = 1.0 if status[i, a] == 1 else 0.0
-                        row[CAND_LANDED_B] = 0.0
+                        cand.trial[count], cand.a[count], cand.b[count] = i, a, -1 - o
+                        cand.tau[count], cand.step[count] = tau, k
+                        _put(cand.a0, count, ra, True)
+                        _put(cand.a1, count, ra, False)
+                        for c in range(3):
+                            cand.b0[count, c] = obstacles[o, 4 + c]
+                            cand.b1[count, c] = obstacles[o, 4 + c]
+                        cand.landed_a[count] = ra.status == Status.LANDED
+                        cand.landed_b[count] = False
                     count += 1
+    cand.count[0] = count
     return count
+
+
+def _no_bodies(bodies, k, t, veh, order, cand):
+    return 0
+
+
+@optional(_no_bodies)
+def detect_contacts(bodies, k, t, veh, order, cand):
+    """The broad phase of step k (begun at t): candidates between vehicles and with obstacles.
+
+    Returns how many candidates the step added (0 without bodies to check).
+    """
+    before = cand.count[0]
+    broad_phase(k, t, bodies, veh, order, cand)
+    if bodies.obstacles.shape[0] > 0:
+        obstacle_phase(k, bodies, veh, cand)
+    return cand.count[0] - before
 
 
 class NarrowPhase:
@@ -187,18 +306,19 @@ class NarrowPhase:
         ob = fcl.CollisionObject(mb, fcl.Transform(np.asarray(pb, dtype=float)))
         return fcl.collide(oa, ob, self._request, fcl.CollisionResult()) > 0
 
-    def cylinder_prefilter(self, cand: np.ndarray, mesh_a: np.ndarray, mesh_b: np.ndarray) -> np.ndarray:
+    def cylinder_prefilter(self, cand: Candidates, mesh_a: np.ndarray, mesh_b: np.ndarray) -> np.ndarray:
         """Rows whose upright bounding cylinders overlap at a sampled time (a superset of contacts).
 
-        The bodies stay upright, so each mesh sits inside a vertical cylinder
-        (radius, z range); rows whose cylinders are apart at all three sample
-        times cannot touch there and are not sent to fcl.
+        ``cand`` holds mesh origins (see :meth:`Contacts.decide`). The bodies stay
+        upright, so each mesh sits inside a vertical cylinder (radius, z range);
+        rows whose cylinders are apart at all three sample times cannot touch
+        there and are not sent to fcl.
         """
-        ok = np.zeros(len(cand), dtype=bool)
-        tau = cand[:, CAND_TAU]
-        for t in (tau, 0.0, 1.0):
-            pa = cand[:, CAND_A0:CAND_A0 + 3] + np.asarray(t)[..., None] * (cand[:, CAND_A1:CAND_A1 + 3] - cand[:, CAND_A0:CAND_A0 + 3])
-            pb = cand[:, CAND_B0:CAND_B0 + 3] + np.asarray(t)[..., None] * (cand[:, CAND_B1:CAND_B1 + 3] - cand[:, CAND_B0:CAND_B0 + 3])
+        ok = np.zeros(len(cand.tau), dtype=bool)
+        for t in (cand.tau, 0.0, 1.0):
+            f = np.asarray(t)[..., None]
+            pa = cand.a0 + f * (cand.a1 - cand.a0)
+            pb = cand.b0 + f * (cand.b1 - cand.b0)
             horizontal = np.hypot(pa[:, 0] - pb[:, 0], pa[:, 1] - pb[:, 1]) <= self.rxy[mesh_a] + self.rxy[mesh_b]
             vertical = (pa[:, 2] + self.zmin[mesh_a] <= pb[:, 2] + self.zmax[mesh_b]) & (
                 pb[:, 2] + self.zmin[mesh_b] <= pa[:, 2] + self.zmax[mesh_a])
@@ -211,3 +331,71 @@ class NarrowPhase:
             if self.collide(a, b, pa0 + t * (pa1 - pa0), pb0 + t * (pb1 - pb0), mesh_a, mesh_b):
                 return True
         return False
+
+
+class Contacts:
+    """The narrow phase: decides the broad phase's candidates and turns them into contacts.
+
+    ``meshes``: distinct body meshes (folded and deployed per group, then the
+    obstacles'), ``folded`` / ``deployed`` (v,): each vehicle's mesh index in
+    the water and on the bottom, ``obstacle_mesh`` (o,), ``lowest_m``: each
+    mesh's lowest z (a vehicle's reference point is its body's lowest point).
+    """
+
+    def __init__(self, meshes, folded, deployed, obstacle_mesh, lowest_m, dt_s: float,
+                 damage_speed_mps: float | None):  # fmt: skip
+        self.narrow = NarrowPhase(list(meshes), folded)
+        self.folded, self.deployed = np.asarray(folded), np.asarray(deployed)
+        self.obstacle_mesh, self.lowest_m = np.asarray(obstacle_mesh, dtype=np.int64), np.asarray(lowest_m)
+        self.dt_s = dt_s
+        self.damage_speed_mps = damage_speed_mps  # None: contacts are recorded only
+
+    def meshes_of(self, cand: Candidates) -> tuple[np.ndarray, np.ndarray]:
+        """Mesh index of each row's bodies (deployed when landed; b < 0: an obstacle)."""
+        mesh_a = np.where(cand.landed_a, self.deployed[cand.a], self.folded[cand.a])
+        vb = np.maximum(cand.b, 0)
+        obstacle = self.obstacle_mesh[np.maximum(-1 - cand.b, 0)] if len(self.obstacle_mesh) else 0
+        mesh_b = np.where(cand.b < 0, obstacle, np.where(cand.landed_b, self.deployed[vb], self.folded[vb]))
+        return mesh_a, mesh_b
+
+    def decide(self, cand: Candidates, touching: dict, damaged: np.ndarray, rng: np.random.Generator,
+               first_trial: int = 0) -> list[Contact]:  # fmt: skip
+        """Contacts among the candidate rows, in the order found.
+
+        ``touching`` maps (trial, a, b) to the last step the pair touched, so a
+        contact lasting many steps is one event; it is updated in place, as is
+        ``damaged`` (n, v) under the damage outcome, whose draws come from ``rng``
+        in row order (two per contact between vehicles, one with an obstacle).
+        """
+        if len(cand.tau) == 0:
+            return []
+        first = int(cand.step[0])
+        for key in [key for key, last in touching.items() if last < first - 1]:
+            del touching[key]  # parted before these steps: a new touch is a new contact
+        mesh_a, mesh_b = self.meshes_of(cand)
+        shifted = cand._replace(a0=cand.a0.copy(), a1=cand.a1.copy(), b0=cand.b0.copy(), b1=cand.b1.copy())
+        for ends, mesh in ((shifted.a0, mesh_a), (shifted.a1, mesh_a), (shifted.b0, mesh_b), (shifted.b1, mesh_b)):
+            ends[:, 2] -= self.lowest_m[mesh]  # reference points to mesh origins
+        out = []
+        for r in np.flatnonzero(self.narrow.cylinder_prefilter(shifted, mesh_a, mesh_b)):
+            i, a, b, k = int(cand.trial[r]), int(cand.a[r]), int(cand.b[r]), int(cand.step[r])
+            a0, a1, b0, b1 = shifted.a0[r], shifted.a1[r], shifted.b0[r], shifted.b1[r]
+            tau = float(cand.tau[r])
+            if not self.narrow.collide_swept(a, b, a0, a1, b0, b1, tau, mesh_a[r], mesh_b[r]):
+                continue
+            previous = touching.get((i, a, b))
+            touching[(i, a, b)] = k
+            if previous == k - 1:
+                continue  # still the same contact
+            speed = float(np.linalg.norm((b1 - b0) - (a1 - a0)) / self.dt_s)
+            phase = "landing" if cand.landed_a[r] or cand.landed_b[r] else "water"
+            hurt = 0
+            if self.damage_speed_mps is not None:
+                chance = 1.0 - math.exp(-((speed / self.damage_speed_mps) ** 2))
+                for bit, j in ((1, a), (2, b)):
+                    if j >= 0 and rng.random() < chance:
+                        damaged[i, j] = 1
+                        hurt |= bit
+            out.append(Contact(k * self.dt_s + tau * self.dt_s, first_trial + i, a, max(b, -1), speed, phase, hurt,
+                               -1 - b if b < 0 else -1))  # fmt: skip
+        return out

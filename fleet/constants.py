@@ -15,12 +15,18 @@ SOUND_SPEED_MPS = 1500.0
 
 #: Time of the first fix in the thesis simulation (s): listing B.2 initialises
 #: ``next_update = 1e-4`` so the first measurement is taken at the first step
-#: with t >= 1e-4 s (MODELS.md 3.1).
+#: with t >= 1e-4 s (docs/models.md 3.1).
 THESIS_FIRST_FIX_S = 1.0e-4
+
+# --- water -------------------------------------------------------------------
+#: Density of sea water (kg/m^3): 1025 is the usual reference value (salinity 35,
+#: about 15 degC at the surface; TEOS-10, IOC/SCOR/IAPSO 2010). It grows by about
+#: 2 % with the pressure at 4000 m; a scenario sets its own (ocean.density_kg_per_m3).
+SEAWATER_DENSITY_KG_PER_M3 = 1025.0
 
 # --- extended kinematic model (Ambler 2010, Eq. 3.8-3.16) ------------------
 #: Quadratic fit of lateral speed against dive rate, |xdot| = a zdot^2 + b zdot + c,
-#: for the 1 m/s prototype (Eq. 3.9; MODELS.md 3.2). Solving for zdot gives
+#: for the 1 m/s prototype (Eq. 3.9; docs/models.md 3.2). Solving for zdot gives
 #: zdot = -(b + sqrt(b^2 - 4 a c + 4 a |xdot|)) / (2 a): 1 m/s at xdot = 0 and
 #: 0.55 m/s at the curve's maximum lateral speed of 0.5 m/s.
 EXTENDED_A = 2.0 / (-0.81)
@@ -33,7 +39,7 @@ EXTENDED_MAX_LATERAL_FRACTION = -(EXTENDED_B**2) / (4.0 * EXTENDED_A) + EXTENDED
 #: Low-pass filter time constant of the extended model (s), Eq. 3.14.
 THESIS_FILTER_TAU_S = 26.6
 
-# --- passive landers (MODELS.md 3.4) ---------------------------------------
+# --- passive landers (docs/models.md 3.4) ---------------------------------------
 #: White-noise sway strength that gives the reference platform's ~50 m landing
 #: error from 4000 m at 1 m/s: 50 / sqrt(4000) (m/s, diffusion strength).
 REFERENCE_LANDER_SWAY_MPS = 50.0 / 4000.0**0.5
@@ -41,7 +47,7 @@ REFERENCE_LANDER_SWAY_MPS = 50.0 / 4000.0**0.5
 # --- engine ------------------------------------------------------------------
 #: Trials per random-stream block. Each block of trials draws from its own
 #: streams, keyed by (seed, block index, subsystem), so results do not depend
-#: on how blocks are shared among workers (ARCHITECTURE.md, habit 4).
+#: on how blocks are shared among workers (docs/decisions/0001).
 BLOCK_TRIALS = 1000
 
 #: Subsystem ids of the random streams (part of the stream key; never reuse).

@@ -2,7 +2,8 @@
 
 Targets are laid out as a point, a line or a grid; vehicles (in group order)
 take them in drop order, one drop every ``drop_interval_s``. Positions are in
-the local metric frame: x east, y north, metres.
+the local metric frame: x east, y north, metres. The ship's motion along its
+track is compiled here too (:func:`move_ship`, called by the kernel).
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fleet._jit import compiled
+from fleet._random import normal
 from fleet.scenario.schema import Scenario
 
 
@@ -73,3 +76,37 @@ def build_plan(scenario: Scenario) -> Plan:
     else:
         release = np.array([ship_position(track_m, track_s, t) for t in drop])
     return Plan(targets, release, drop, track_m, track_s)
+
+
+@compiled
+def track_at(track_m, track_s, t, axis):
+    """The ship track's position at time t (holds at the ends), compiled."""
+    w = track_s.shape[0]
+    if w == 1 or t <= track_s[0]:
+        return track_m[0, axis]
+    for s in range(1, w):
+        if t <= track_s[s]:
+            f = (t - track_s[s - 1]) / (track_s[s] - track_s[s - 1])
+            return track_m[s - 1, axis] + f * (track_m[s, axis] - track_m[s - 1, axis])
+    return track_m[w - 1, axis]
+
+
+@compiled
+def wander_coefficients(sp, dt):
+    """(a, b) of the wander's exact Ornstein-Uhlenbeck update over dt: w <- a w + b N(0, 1)."""
+    a = math.exp(-dt / sp.wander_tau_s)
+    return a, sp.wander_sigma_m * math.sqrt(1.0 - a * a)
+
+
+@compiled
+def move_ship(ship, end_t, a, b, sp, g):
+    """A trial's ship (its record) to the step's end: along its track, with Ornstein-Uhlenbeck wander.
+
+    ``a``, ``b``: :func:`wander_coefficients`. The kernel calls it only when the
+    ship moves; no draws when it holds station exactly (its stream is its own).
+    """
+    for ax in range(2):
+        ship.prev_m[ax] = ship.pos_m[ax]
+        if b > 0.0:
+            ship.wander_m[ax] = a * ship.wander_m[ax] + b * normal(g)
+        ship.pos_m[ax] = track_at(sp.track_m, sp.track_s, end_t, ax) + ship.wander_m[ax]

@@ -3,7 +3,7 @@
 Runs the study's grid (sigma_alpha 0-1.6 deg x sigma_w 0-0.25 m/s) for the
 basic and extended kinematic models at any list of gains, and writes
 ``thesis_tables.csv`` and ``report.md`` that put the published values, ours
-(with a 95 % chi-square interval) and the analytic values of MODELS.md 3.1
+(with a 95 % chi-square interval) and the analytic values of docs/models.md 3.1
 side by side.
 
 sigma_E is the per-axis landing-error standard deviation. Our engine is
@@ -52,7 +52,7 @@ def thesis_scenario(
 ) -> Scenario:
     """The study's setting: D = 4000 m, 1 m/s, c = 1500 m/s, dt = 1 s, ship above target.
 
-    The extended model adds tau = 26.6 s and Xmax = 0.5 m/s (MODELS.md 3.2).
+    The extended model adds tau = 26.6 s and Xmax = 0.5 m/s (docs/models.md 3.2).
     ``scenarios/thesis/*.yaml`` hold the same settings (a test checks it).
     """
     group: dict = {
@@ -65,7 +65,7 @@ def thesis_scenario(
         group["control"]["filter_tau_s"] = C.THESIS_FILTER_TAU_S
         group["max_lateral_speed_mps"] = 0.5
     data = {
-        "schema_version": 1,
+        "schema_version": 2,
         "name": f"thesis-{model}-K{gain:g}",
         "seed": int(seed),
         "trials": int(trials),
@@ -73,7 +73,7 @@ def thesis_scenario(
         "ocean": {
             "depth_m": 4000.0,
             "sound_speed_mps": C.SOUND_SPEED_MPS,
-            "current": {"kind": "white", "sigma_mps": float(sigma_w_mps)},
+            "current": {"kind": "white", "sigma_m_per_sqrt_s": float(sigma_w_mps)},
         },
         "navigation": {
             "timing": "thesis_hold",
@@ -90,7 +90,7 @@ def analytic_sigma_e(
     gain: float, sigma_alpha_deg: float, sigma_w_mps: float,
     depth_m: float = 4000.0, dive_mps: float = 1.0, c_mps: float = C.SOUND_SPEED_MPS,
 ) -> tuple[float, str]:  # fmt: skip
-    """Analytic sigma_E of the basic model where MODELS.md 3.1 gives one.
+    """Analytic sigma_E of the basic model where docs/models.md 3.1 gives one.
 
     sigma_alpha = 0: Var = sigma_w^2 T / (1 + 2K) (continuous-time limit, exact
     for the model without hold). sigma_w = 0: Var ~ K^2 sigma_alpha^2 zdot D^2 /
@@ -140,8 +140,8 @@ def grid(gains: list[float]) -> list[Cell]:
 def run_cell(cell: Cell, trials: int, seed: int, workers: int | None) -> dict:
     sc = thesis_scenario(cell.model, cell.gain, cell.sigma_alpha_deg, cell.sigma_w_mps, trials, seed)
     _, state = engine.run(sc, workers=workers)
-    landed = state.status == LANDED
-    err = state.pos_m[landed]
+    landed = state.vehicles.status == LANDED
+    err = state.vehicles.pos_m[landed]
     sigma, n = pooled_axis_sigma(err[:, 0], err[:, 1])
     lo, hi = sigma_ci(sigma, n)
     row = {
@@ -232,7 +232,7 @@ def report(rows: list[dict], trials: int, seed: int) -> str:
         f"{2 * trials} samples), seed {seed}, D = 4000 m, zdot = 1 m/s, c = 1500 m/s, dt = 1 s.",
         "",
         "Each cell: **published / ours [95 % chi-square interval] / analytic** (metres; the "
-        "analytic value only where MODELS.md 3.1 gives one: sigma_alpha = 0 exact in "
+        "analytic value only where docs/models.md 3.1 gives one: sigma_alpha = 0 exact in "
         "continuous time, sigma_w = 0 approximate and 5-8 % low). A cell is marked **x** "
         "when the published figure lies outside the range a 100-trial sample standard "
         "deviation would fall in 95 % of the time if our estimate were the truth "
@@ -266,7 +266,7 @@ def report(rows: list[dict], trials: int, seed: int) -> str:
             ratio = [r["published_sigma_E_m"] / r["sigma_E_m"] for r in sel if r["sigma_E_m"] > 0]
             out += [
                 f"- Verdict: the published extended table does **not** follow from the published "
-                f"equations (MODELS.md 3.2). Implemented as written, the extended model lands "
+                f"equations (docs/models.md 3.2). Implemented as written, the extended model lands "
                 f"close to the basic model: the 26.6 s filter lag is short beside the control "
                 f"time constant of thousands of seconds. Published / ours ranges from "
                 f"{min(ratio):.2f} to {max(ratio):.2f}. We report the equations' result and do "

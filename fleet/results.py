@@ -14,10 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fleet.acoustics.channel import CH_BUSY
-from fleet.engine import Params
-from fleet.landing import rest
-from fleet.ocean.seafloor import Heightfield
+from fleet.params import Params
 from fleet.scenario import Scenario, scenario_sha256
 from fleet.scoring import placement_summary
 from fleet.state import LANDED, FleetState
@@ -30,14 +27,14 @@ LANDING_COLUMNS = (
     "error_x_m", "error_y_m", "error_m", "drop_time_s", "landing_time_s", "descent_time_s",
     "impact_speed_mps", "fixes", "mean_fix_interval_s", "max_fix_interval_s", "mean_fix_age_s",
     "seafloor_depth_m", "rest_depth_m", "altitude_at_landing_m", "slope_deg", "tilt_deg", "upright", "legs_deployed", "impact_energy_j",
-    "replies_lost", "replies_collided", "collided", "damaged", "landed",
+    "replies_lost", "replies_garbled", "collided", "damaged", "landed",
 )  # fmt: skip
 COLLISION_COLUMNS = ("time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged", "obstacle")
 
 
 @dataclass
 class Results:
-    """Outcome of :func:`fleet.simulate`.
+    """Outcome of :func:`fleet.simulate` (or of :func:`fleet.engine.results`).
 
     Attributes:
         scenario: the validated scenario that ran.
@@ -60,42 +57,35 @@ class Results:
     def trials(self) -> int:
         return self.state.trials
 
+    def _channel(self, name: str, dtype=np.int64) -> np.ndarray:
+        """A channel statistic (n, v); zeros without the shared channel (thesis_hold)."""
+        ch = self.state.channel
+        return ch.vehicle[name] if ch is not None else np.zeros(self.state.vehicles.status.shape, dtype)
+
     def _per_vehicle(self) -> dict[str, np.ndarray]:
         """Per-vehicle figures as (trials, vehicles) arrays, shared by landings and summary."""
-        s = self.state
+        s = self.state.vehicles
         drop = np.broadcast_to(self.params.drop_s, s.depth_m.shape)
         with np.errstate(invalid="ignore", divide="ignore"):
             interval = np.where(s.fixes >= 2, (s.last_fix_s - s.first_fix_s) / (s.fixes - 1), np.nan)
             age = np.where(s.held_s > 0, s.age_sum_s / s.held_s, np.nan)
-        # landing contact: the slope under the body; legs level it up to their limit
-        p = self.params
-        slope = np.zeros(s.depth_m.shape)
-        rest_depth = s.depth_m.copy()
-        if p.floor_geo[2] > 0:  # rough ground: rest on the mesh's first contact, tilt from the footprint
-            floor = Heightfield(p.floor_geo[0], p.floor_geo[1], p.floor_geo[2], p.floor_grid)
-            for m in np.unique(p.mesh_deployed):
-                cols = np.flatnonzero(p.mesh_deployed == m)
-                xs, ys = s.pos_m[:, cols, 0].ravel(), s.pos_m[:, cols, 1].ravel()
-                depth, sl = rest(floor, p.meshes[m], xs, ys)
-                rest_depth[:, cols] = depth.reshape(-1, len(cols))
-                slope[:, cols] = sl.reshape(-1, len(cols))
-        legs = p.legs & ~s.legs_failed
-        tilt = np.where(legs, np.maximum(0.0, slope - p.legs_max_slope_deg), slope)
         landed = s.status == LANDED
+        legs = self.params.kernel.vehicles["legs"] & ~s.legs_failed
         hit = np.zeros(s.depth_m.shape, dtype=bool)
-        for _, trial, a, b, *_rest in s.collisions:
-            hit[trial, a] = True
-            if b >= 0:  # b = -1: an obstacle
-                hit[trial, b] = True
+        for c in self.state.contacts:
+            hit[c.trial, c.vehicle_a] = True
+            if c.vehicle_b >= 0:  # -1: an obstacle
+                hit[c.trial, c.vehicle_b] = True
         return {
-            "rest_depth_m": np.where(landed, rest_depth, np.nan),
-            "altitude_at_landing_m": np.where(landed, s.depth_m - rest_depth, np.nan),
+            "seafloor_depth_m": np.where(landed, s.floor_depth_m, np.nan),
+            "rest_depth_m": np.where(landed, s.depth_m, np.nan),
+            "altitude_at_landing_m": np.where(landed, s.floor_depth_m - s.depth_m, np.nan),
             "collided": hit,
-            "slope_deg": np.where(landed, slope, np.nan),
-            "tilt_deg": np.where(landed, tilt, np.nan),
-            "upright": landed & (tilt < self.scenario.scoring.max_tilt_deg),
+            "slope_deg": np.where(landed, s.slope_deg, np.nan),
+            "tilt_deg": np.where(landed, s.tilt_deg, np.nan),
+            "upright": landed & (s.tilt_deg < self.scenario.scoring.max_tilt_deg),
             "legs_deployed": landed & legs,
-            "impact_energy_j": 0.5 * p.mass_kg * s.impact_speed_mps**2,
+            "impact_energy_j": np.where(landed, s.impact_energy_j, np.nan),
             "drop_time_s": drop,
             "descent_time_s": s.landing_time_s - drop,
             "mean_fix_interval_s": interval,
@@ -109,20 +99,17 @@ class Results:
         if self._landings is None:
             import pandas as pd
 
-            s = self.state
-            n, v = s.trials, s.vehicles
+            s = self.state.vehicles
+            n, v = s.array.shape
             target = np.broadcast_to(self.params.target_m, (n, v, 2))
             err = s.pos_m - target
             pv = self._per_vehicle()
-            names = np.asarray(self.params.group_names, dtype=object)
             self._landings = pd.DataFrame(
                 {
                     "trial": np.repeat(np.arange(n, dtype=np.int64), v),
                     "vehicle": np.tile(np.arange(v, dtype=np.int64), n),
-                    "group": pd.Categorical(
-                        np.tile(names[self.params.group_index], n),
-                        categories=list(self.params.group_names),
-                    ),
+                    "group": pd.Categorical.from_codes(np.tile(self.params.group_index, n),
+                                                       categories=list(self.params.group_names)),
                     "target_x_m": target[..., 0].ravel(),
                     "target_y_m": target[..., 1].ravel(),
                     "x_m": s.pos_m[..., 0].ravel(),
@@ -138,7 +125,7 @@ class Results:
                     "mean_fix_interval_s": pv["mean_fix_interval_s"].ravel(),
                     "max_fix_interval_s": pv["max_fix_interval_s"].ravel(),
                     "mean_fix_age_s": pv["mean_fix_age_s"].ravel(),
-                    "seafloor_depth_m": np.where(s.status == LANDED, s.depth_m, np.nan).ravel(),
+                    "seafloor_depth_m": pv["seafloor_depth_m"].ravel(),
                     "rest_depth_m": pv["rest_depth_m"].ravel(),
                     "altitude_at_landing_m": pv["altitude_at_landing_m"].ravel(),
                     "slope_deg": pv["slope_deg"].ravel(),
@@ -146,8 +133,8 @@ class Results:
                     "upright": pv["upright"].ravel(),
                     "legs_deployed": pv["legs_deployed"].ravel(),
                     "impact_energy_j": pv["impact_energy_j"].ravel(),
-                    "replies_lost": s.lost.ravel(),
-                    "replies_collided": s.collided.ravel(),
+                    "replies_lost": self._channel("lost").ravel(),
+                    "replies_garbled": self._channel("garbled").ravel(),
                     "collided": pv["collided"].ravel(),
                     "damaged": (s.damaged > 0).ravel(),
                     "landed": (s.status == LANDED).ravel(),
@@ -161,7 +148,7 @@ class Results:
         import pandas as pd
 
         rows = [(float(t), int(i), int(a), int(b), float(v), ph, int(d), int(o))
-                for t, i, a, b, v, ph, d, o in self.state.collisions]  # fmt: skip
+                for t, i, a, b, v, ph, d, o in self.state.contacts]  # fmt: skip
         frame = pd.DataFrame(rows, columns=list(COLLISION_COLUMNS))
         return frame.astype({"time_s": float, "trial": "int64", "vehicle_a": "int64", "vehicle_b": "int64",
                              "relative_speed_mps": float, "damaged": "int64", "obstacle": "int64"})  # fmt: skip
@@ -172,48 +159,51 @@ class Results:
         if self._summary is None:
             from fleet import __version__
 
-            s = self.state
+            s = self.state.vehicles
+            n, v = s.array.shape
             landed = s.status == LANDED
             err = (s.pos_m - self.params.target_m)[landed]  # error from each target
             out: dict[str, Any] = {
                 "scenario": self.scenario.name,
-                "trials": s.trials,
-                "vehicles_per_trial": s.vehicles,
+                "trials": n,
+                "vehicles_per_trial": v,
                 "landed": int(landed.sum()),
                 "not_landed": int((~landed).sum()),
             }
-            out.update(
-                placement_summary(
-                    err[:, 0], err[:, 1], self.scenario.scoring.tolerance_m, landed.size
-                )
-            )
+            out.update(placement_summary(err[:, 0], err[:, 1], self.scenario.scoring.tolerance_m, landed.size))
             pv = self._per_vehicle()
             interval = pv["mean_fix_interval_s"]
             out["mean_descent_time_s"] = _mean(pv["descent_time_s"][landed])
             out["mean_impact_speed_mps"] = _mean(s.impact_speed_mps[landed])
             out["mean_impact_energy_j"] = _mean(pv["impact_energy_j"][landed])
             out["p_upright"] = float(pv["upright"].sum() / landed.size) if landed.size else math.nan
-            phases = [e[5] for e in s.collisions]
-            out["collisions_per_trial"] = len(phases) / s.trials
-            out["collisions_descent_per_trial"] = phases.count("water") / s.trials
-            out["collisions_landing_per_trial"] = phases.count("landing") / s.trials
-            out["p_trial_with_collision"] = len({e[1] for e in s.collisions}) / s.trials
+            contacts = self.state.contacts
+            phases = [c.phase for c in contacts]
+            out["collisions_per_trial"] = len(phases) / n
+            out["collisions_descent_per_trial"] = phases.count("water") / n
+            out["collisions_landing_per_trial"] = phases.count("landing") / n
+            out["p_trial_with_collision"] = len({c.trial for c in contacts}) / n
             out["mean_fixes"] = _mean(s.fixes.astype(float))
             out["mean_fix_interval_s"] = _mean(interval[np.isfinite(interval)])
             out["max_fix_interval_s"] = float(np.nanmax(pv["max_fix_interval_s"])) if np.isfinite(interval).any() else math.nan
             held = float(s.held_s.sum())
             out["mean_fix_age_s"] = float(s.age_sum_s.sum() / held) if held > 0 else math.nan
-            lat = int(s.lat_n.sum())
-            out["mean_fix_latency_s"] = float(s.lat_sum_s.sum() / lat) if lat else math.nan
-            tries = int(s.fixes.sum() + s.lost.sum() + s.collided.sum())
-            failed = int(s.lost.sum() + s.collided.sum())
-            out["fixes_lost_fraction"] = failed / tries if tries and self.params.timing else 0.0
-            out["replies_lost"] = float(s.lost.sum() / s.trials)
-            out["replies_collided"] = float(s.collided.sum() / s.trials)
-            span = np.nanmax(s.landing_time_s, axis=1)
-            with np.errstate(invalid="ignore"):
-                busy = s.ch_f[:, CH_BUSY] / span
-                out["channel_utilisation"] = _mean(busy[np.isfinite(span)]) if self.params.timing else math.nan
+            ch = self.state.channel
+            lost, garbled = self._channel("lost"), self._channel("garbled")
+            lat = int(ch.vehicle["lat_n"].sum()) if ch is not None else 0
+            out["mean_fix_latency_s"] = float(ch.vehicle["lat_sum_s"].sum() / lat) if lat else math.nan
+            tries = int(s.fixes.sum() + lost.sum() + garbled.sum())
+            failed = int(lost.sum() + garbled.sum())
+            out["fixes_lost_fraction"] = failed / tries if tries and ch is not None else 0.0
+            out["replies_lost"] = float(lost.sum() / n)
+            out["replies_garbled"] = float(garbled.sum() / n)
+            span = np.nanmax(s.landing_time_s, axis=1) if landed.any() else np.full(n, np.nan)
+            if ch is not None:
+                with np.errstate(invalid="ignore"):
+                    busy = ch.trial["busy_s"] / span
+                out["channel_utilisation"] = _mean(busy[np.isfinite(span)])
+            else:
+                out["channel_utilisation"] = math.nan
             out["seed"] = self.seed
             out["scenario_sha256"] = scenario_sha256(self.scenario)
             out["fleet_version"] = __version__

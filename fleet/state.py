@@ -1,138 +1,188 @@
-"""FleetState: the batch state as a struct of arrays, batch axis first.
+"""The batch state: records of arrays, batch axis first, and the status codes.
 
 Every array is shaped ``(trials, ...)``: per vehicle ``(trials, vehicles)`` or
 ``(trials, vehicles, 2)`` (the last axis: x east, y north, metres in the
 local frame), per trial ``(trials, ...)``. Vehicles are never deleted;
-``status`` says which are waiting on deck, falling, landed.
+``status`` says which are on deck, falling, landed, timed out.
+
+The records are the compiled kernel's arguments, each defined once, here or
+beside the process that owns it (``ChannelState`` in ``fleet.acoustics.channel``,
+``Water`` in ``fleet.ocean.currents``): structured arrays with one record per
+vehicle (:data:`VEHICLE`) or trial (:data:`SHIP`), so that a vehicle's state
+lies together in memory and the kernel keeps one pointer per record, and
+NamedTuples of them. A record a scenario does not use is None, and the kernel
+is compiled without it. Python reads fields as views: ``state.vehicles.pos_m``.
+
+What a controller may observe (the observation contract; see docs/engine.md):
+``state.time_s``; per vehicle the held fix, :func:`held_fix` (offset from the
+vehicle's own target as measured) and ``state.vehicles.fix_valid_s`` (its time
+of validity; NaN before the first fix), ``fixes``, ``depth_m``, ``dive_mps``,
+``status``. Everything else (true positions, the channel, the water) is the
+simulator's truth, for scoring and centralised critics.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+import enum
+from dataclasses import dataclass, field, replace
+from typing import Any, NamedTuple
 
 import numpy as np
 
-#: Status codes.
-FALLING = 0
-LANDED = 1
-TIMED_OUT = 2  # still falling (or not yet dropped) when the time limit was reached
-PENDING = 3  # on deck: not dropped yet
+
+class Status(enum.IntEnum):
+    FALLING = 0
+    LANDED = 1
+    TIMED_OUT = 2  # still falling (or not yet dropped) when the time limit was reached
+    PENDING = 3  # on deck: not dropped yet
+
+
+FALLING, LANDED, TIMED_OUT, PENDING = (int(s) for s in Status)
+
+
+def record_dtype(*fields) -> np.dtype:
+    """An aligned structured dtype from (name, type[, shape]) fields: one record per vehicle (or trial)."""
+    return np.dtype(list(fields), align=True)
+
+
+#: Every vehicle of every trial: a structured array (n, v) of these records (SI units).
+#:
+#: Motion: pos_m (2) horizontal position of the reference point (the body's
+#: lowest point); depth_m below the surface; prev_pos_m, prev_depth_m at the
+#: step's start (kept only where the channel or the collision checks need
+#: them); vel_mps (2) commanded lateral velocity and dive_mps the dive
+#: rate of the last step.
+#: Navigation: meas_rad (2) thesis_hold's held angle from the ship; filt_rad (2)
+#: the low-pass filtered control angle; next_fix_s thesis_hold's next fix
+#: opportunity; fix_valid_s the held fix's time of validity, fix_off_m (2) its
+#: offset from the target as measured (the shared channel's fixes), or, for
+#: thesis_hold, fix_ship_m (2) and fix_depth_m, the ship's position and the
+#: vehicle's depth when meas_rad was taken (:func:`held_fix` combines them);
+#: fixes received, first_fix_s, last_fix_s
+#: (arrival times), max_gap_s; age_sum_s, held_s: integral of the held fix's age
+#: over time (s^2) and the time held.
+#: Landing (NaN before): status (:class:`Status`); landing_time_s;
+#: impact_speed_mps; impact_energy_j; floor_depth_m (the seafloor under the
+#: reference point; depth_m is then where the body rests); slope_deg (under the
+#: footprint); tilt_deg.
+#: Per vehicle and trial: nominal_mps (the group's dive rate with its ballasting
+#: spread); damaged (steering lost in a collision); legs_failed (the legs will
+#: not deploy).
+VEHICLE = record_dtype(
+    ("pos_m", "f8", (2,)), ("depth_m", "f8"), ("prev_pos_m", "f8", (2,)), ("prev_depth_m", "f8"),
+    ("vel_mps", "f8", (2,)), ("dive_mps", "f8"), ("meas_rad", "f8", (2,)), ("filt_rad", "f8", (2,)),
+    ("next_fix_s", "f8"), ("fix_off_m", "f8", (2,)), ("fix_valid_s", "f8"), ("fix_ship_m", "f8", (2,)),
+    ("fix_depth_m", "f8"), ("fixes", "i8"),
+    ("first_fix_s", "f8"), ("last_fix_s", "f8"), ("max_gap_s", "f8"), ("age_sum_s", "f8"), ("held_s", "f8"),
+    ("landing_time_s", "f8"), ("impact_speed_mps", "f8"), ("impact_energy_j", "f8"), ("floor_depth_m", "f8"),
+    ("slope_deg", "f8"), ("tilt_deg", "f8"), ("nominal_mps", "f8"),
+    ("status", "i1"), ("damaged", "i1"), ("legs_failed", "?"),
+)
+
+#: The ship of each trial, a structured array (n,): true position at the step's
+#: end (pos_m) and start (prev_m), station-keeping wander (wander_m), all (2) m.
+SHIP = record_dtype(("pos_m", "f8", (2,)), ("prev_m", "f8", (2,)), ("wander_m", "f8", (2,)))
+
+
+class Fields:
+    """Attribute access to a structured array's fields: ``rec.pos_m`` is the view ``array["pos_m"]``."""
+
+    __slots__ = ("array",)
+
+    def __init__(self, array: np.ndarray):
+        object.__setattr__(self, "array", array)
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        try:
+            return self.array[name]
+        except (KeyError, ValueError):
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name: str, value) -> None:
+        raise AttributeError("assign into the field's array (rec.name[...] = value)")
+
+    def __dir__(self):
+        return list(self.array.dtype.names)
+
+
+class Kernel(NamedTuple):
+    """The state records the compiled step advances in place (None: not used by the scenario)."""
+
+    vehicles: np.ndarray  # (n, v) VEHICLE records
+    ship: np.ndarray  # (n,) SHIP records
+    channel: Any  # fleet.acoustics.channel.ChannelState | None
+    water: Any  # fleet.ocean.currents.Water | None
+    order: Any  # (n, v) int64: each trial's vehicles sorted by depth (the broad phase), or None
+
+
+def copy_record(rec):
+    """A deep copy of a record of arrays (None stays None)."""
+    if rec is None:
+        return None
+    return type(rec)(*(np.copy(a) if isinstance(a, np.ndarray) else copy_record(a) if isinstance(a, tuple) else a
+                       for a in rec))  # fmt: skip
 
 
 @dataclass(frozen=True)
 class FleetState:
-    """Batch state of ``trials x vehicles`` vehicles at step ``step``.
+    """Batch state of ``trials x vehicles`` at step ``step`` (time ``step * dt``).
 
-    Vehicles (shapes; units):
-        pos_m (n, v, 2): horizontal position (m); prev_pos_m, prev_depth_m: at the step's start.
-        depth_m (n, v): depth below the surface (m).
-        meas_rad (n, v, 2): thesis_hold: last measured angle from the ship, held (rad).
-        filt_rad (n, v, 2): low-pass filtered control angle (rad).
-        vel_mps (n, v, 2), dive_mps (n, v): lateral velocity and dive rate of the last step.
-        next_fix_s (n, v): thesis_hold: time of the next fix opportunity (s).
-        fix_off_m (n, v, 2), fix_valid_s (n, v): the held fix (offset from target, time of validity).
-        pend_s (n, v), pend (n, v, 3): a fix on its way down (arrival time; offset x, y, validity).
-        awaiting (n, v) int8: a fix waiting for the next downlink broadcast.
-        fixes (n, v) int: fixes received; first_fix_s, last_fix_s, max_gap_s: their times.
-        age_sum_s, held_s: integral of the held fix's age over time (s^2), and the time held (s).
-        lat_sum_s, lat_n: sum and count of fix latency at the ship (request to fix).
-        lost, collided (n, v) int: replies lost (range, cone, loss, timeout) or garbled.
-        clock_off_s, clock_drift (n, v): vehicle clock error = offset + drift * t.
-        slot_next_s (n, v): one_way: the next scheduled transmission (vehicle clock, s).
-        fl (n, v, K, 7), fl_stage, fl_col (n, v, K), fl_count, fl_head (n, v): replies in flight.
-        status (n, v) int8; landing_time_s, impact_speed_mps (n, v): NaN before landing.
-    Trials:
-        ship_m, prev_ship_m (n, 2): true ship position at the step's end and start (m).
-        wander_m (n, 2): station-keeping wander (m).
-        ch_f (n, 6), ch_i (n, 3): the channel's state (see fleet.acoustics.channel).
-    Landing:
-        legs_failed (n, v) bool: the legs will not deploy (drawn when the block starts).
-    Contacts:
-        damaged (n, v) int8: steering lost to a collision.
-        nominal_mps (n, v): each vehicle's nominal dive rate (the group's plus ballasting spread).
-        order (n, v): each trial's vehicles sorted by depth (the broad phase's sweep and prune).
-    Water:
-        cur_k (n, M, 3), cur_phase (n, M), cur_amp (n, M, 2): the shared current field.
-        cand (m, 4), cand_n (1,): the broad phase's candidate pairs of the last step.
+    ``kernel`` holds the compiled step's records; ``contacts`` every contact so
+    far (:class:`fleet.collisions.Contact`), ``touching`` the pairs in contact at
+    the last step decided ((trial, a, b) -> step), ``dt_s`` the time step.
     """
 
     step: int
-    pos_m: np.ndarray
-    depth_m: np.ndarray
-    prev_pos_m: np.ndarray
-    prev_depth_m: np.ndarray
-    meas_rad: np.ndarray
-    filt_rad: np.ndarray
-    vel_mps: np.ndarray
-    dive_mps: np.ndarray
-    next_fix_s: np.ndarray
-    fix_off_m: np.ndarray
-    fix_valid_s: np.ndarray
-    pend_s: np.ndarray
-    pend: np.ndarray
-    awaiting: np.ndarray
-    fixes: np.ndarray
-    first_fix_s: np.ndarray
-    last_fix_s: np.ndarray
-    max_gap_s: np.ndarray
-    age_sum_s: np.ndarray
-    held_s: np.ndarray
-    lat_sum_s: np.ndarray
-    lat_n: np.ndarray
-    lost: np.ndarray
-    collided: np.ndarray
-    clock_off_s: np.ndarray
-    clock_drift: np.ndarray
-    slot_next_s: np.ndarray
-    fl: np.ndarray
-    fl_stage: np.ndarray
-    fl_col: np.ndarray
-    fl_count: np.ndarray
-    fl_head: np.ndarray
-    status: np.ndarray
-    landing_time_s: np.ndarray
-    impact_speed_mps: np.ndarray
-    ship_m: np.ndarray
-    prev_ship_m: np.ndarray
-    wander_m: np.ndarray
-    ch_f: np.ndarray
-    ch_i: np.ndarray
-    legs_failed: np.ndarray
-    damaged: np.ndarray
-    nominal_mps: np.ndarray
-    order: np.ndarray
-    cur_k: np.ndarray
-    cur_phase: np.ndarray
-    cur_amp: np.ndarray
-    cand: np.ndarray
-    cand_n: np.ndarray
-    #: collision events: (time_s, trial, vehicle_a, vehicle_b or -1, relative_speed_mps, phase,
-    #: damaged bits, obstacle index or -1)
-    collisions: tuple = ()
+    dt_s: float
+    kernel: Kernel
+    contacts: tuple = ()
+    touching: dict = field(default_factory=dict)
 
-    #: arrays that are not per trial (the broad phase's scratch buffers)
-    NOT_PER_TRIAL = ("cand", "cand_n")
+    @property
+    def vehicles(self) -> Fields:
+        """The vehicles' fields, (n, v) views: ``state.vehicles.pos_m`` (n, v, 2) etc. (see :data:`VEHICLE`)."""
+        return Fields(self.kernel.vehicles)
 
-    def _map_arrays(self, fn, per_trial_only: bool = False) -> FleetState:
-        out = {}
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, np.ndarray):
-                skip = per_trial_only and f.name in self.NOT_PER_TRIAL
-                out[f.name] = value.copy() if skip else fn(value)
-        return replace(self, **out)
+    @property
+    def ship(self) -> Fields:
+        return Fields(self.kernel.ship)
 
-    def copy(self) -> FleetState:
-        return self._map_arrays(np.copy)
+    @property
+    def channel(self):
+        """The channel's records (:class:`fleet.acoustics.channel.ChannelState`), or None for thesis_hold."""
+        return self.kernel.channel
 
-    def take(self, rows: np.ndarray) -> FleetState:
-        """A copy holding only the trials ``rows`` (indices along the batch axis)."""
-        return self._map_arrays(lambda a: a[rows], per_trial_only=True)
+    @property
+    def time_s(self) -> float:
+        return self.step * self.dt_s
 
     @property
     def trials(self) -> int:
-        return self.depth_m.shape[0]
+        return self.kernel.vehicles.shape[0]
 
     @property
-    def vehicles(self) -> int:
-        return self.depth_m.shape[1]
+    def trials_shape(self) -> tuple[int, int]:
+        """(trials, vehicles)."""
+        return self.kernel.vehicles.shape
+
+    @property
+    def vehicle_count(self) -> int:
+        return self.kernel.vehicles.shape[1]
+
+    def copy(self) -> FleetState:
+        """A deep copy (the step never changes the state it was given)."""
+        return replace(self, kernel=copy_record(self.kernel), touching=dict(self.touching))
+
+
+def held_fix(vehicles: Fields, target_m: np.ndarray, thesis_hold: bool) -> np.ndarray:
+    """(..., 2) each vehicle's held fix: its offset from its own target as the fix measured it (m).
+
+    thesis_hold fixes are angles from the ship: the offset is the ship's, plus
+    the depth at the fix times the tangent of the measured angle (computed
+    here, not in the kernel, where only controllers need it). Zero before the
+    first fix (``fix_valid_s`` is NaN then).
+    """
+    if not thesis_hold:
+        return vehicles.fix_off_m.copy()
+    off = vehicles.fix_ship_m - target_m + vehicles.fix_depth_m[..., None] * np.tan(vehicles.meas_rad)
+    return np.where(np.isnan(vehicles.fix_valid_s)[..., None], 0.0, off)

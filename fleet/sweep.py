@@ -1,14 +1,17 @@
 """Sweeps: grids of runs, deterministic and resumable, on a local pool or Dask.
 
 Each cell is a scenario (the base plus the cell's overrides) run for the
-sweep's trials. Its random streams are keyed by (sweep seed, cell id, block,
-subsystem), where the cell id is a stable 64-bit number derived from the
-cell's swept values, so a cell draws the same numbers whatever else the
-sweep holds, whichever worker or backend runs it. A finished cell is written
-atomically to ``DIR/cells/<key>.json``, where the key hashes everything that
-determines its result (scenario, trials, seed, cell id); a rerun skips cells
-whose file exists, so a sweep killed at any point resumes, and editing the
-sweep file recomputes only the cells it changes.
+sweep's trials. Its random streams are keyed by (sweep seed, block,
+subsystem) as any run's, not by the cell: every cell draws the same numbers
+for the same noise source, so neighbouring cells share common random numbers
+and differences between cells are the differences their parameters make
+(docs/decisions/0002). A cell's id is a digest of everything that determines
+its result: the validated scenario's content (each file it names by its
+bytes, not its path), trials, seed, and the package's source digest. A
+finished cell is written atomically to ``DIR/cells/<id>.json``; a rerun skips
+cells whose file exists, so a sweep killed at any point resumes, editing the
+sweep file recomputes only the cells it changes, and a new version of fleet
+recomputes them all.
 
 Backends share one code path, the ``concurrent.futures.Executor`` interface:
 a local ``ProcessPoolExecutor`` by default, or Dask distributed's
@@ -27,12 +30,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fleet.scenario import Scenario, validate_data
+from fleet._kernel_cache import source_digest
+from fleet.scenario import Scenario, SchemaMigrationWarning, scenario_content, validate_data
+from fleet.scenario.migrate import migrate_path, migrate_scenario
 from fleet.scenario.sweep_schema import Sweep
 from fleet.scenario.yamlio import InputError, apply_overrides, read_yaml
 
-#: Bump when a change to the engine alters results, so caches are not reused.
-RESULTS_CONTRACT = 2
+#: Bump when a change alters results in a way the source digest cannot see (it sees every module).
+RESULTS_CONTRACT = 3
 
 
 @dataclass(frozen=True)
@@ -40,28 +45,46 @@ class Cell:
     index: int
     values: dict[str, Any]
     scenario: Scenario
-    cell_id: int
-    key: str
+    key: str  # the cell's id: a digest of its content (see the module docstring)
 
 
 def load_sweep(path: str | Path, overrides: list[str] | dict[str, Any] | None = None) -> Sweep:
-    """Read, override and validate a sweep file (``--set trials=20`` etc.)."""
+    """Read, override and validate a sweep file (``--set trials=20`` etc.); version 1 is migrated."""
     source = str(path)
     data, lines = read_yaml(path)
+    data = migrate_sweep(data, source)
     data, touched = apply_overrides(data, overrides, source)
     return validate_data(Sweep, data, source, lines, touched)
 
 
-def cell_id(values: dict[str, Any]) -> int:
-    """Stable 64-bit id of a cell from its swept values (part of its stream key)."""
-    text = json.dumps(values, sort_keys=True, default=float)
-    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "big")
+def migrate_sweep(data: Any, source: str) -> Any:
+    """A version-1 sweep's field paths in version-2 names, with a warning naming them."""
+    import warnings
+
+    if not isinstance(data, dict) or data.get("schema_version") != 1:
+        return data
+    out, moved = {**data, "schema_version": 2}, []
+    for part in ("set", "grid", "zip"):
+        if isinstance(data.get(part), dict):
+            out[part] = {migrate_path(k): v for k, v in data[part].items()}
+            moved += [f"{k} -> {migrate_path(k)}" for k in data[part] if migrate_path(k) != k]
+    warnings.warn(f"{source}: sweep schema_version 1 read as 2 (rename: {', '.join(moved) or 'no paths'}; "
+                  "then set schema_version: 2)", SchemaMigrationWarning, stacklevel=3)  # fmt: skip
+    return out
+
+
+def cell_key(scenario: Scenario, trials: int, seed: int) -> str:
+    """A cell's id: the digest of its scenario's content, trials, seed and the package's source."""
+    blob = json.dumps({"scenario": scenario_content(scenario), "trials": trials, "seed": seed,
+                       "source": source_digest(), "contract": RESULTS_CONTRACT}, sort_keys=True)  # fmt: skip
+    return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
 
 def build_cells(sweep: Sweep, sweep_path: str | Path) -> list[Cell]:
     """Every cell's validated scenario. Errors name the base file and the cell."""
     base_path = (Path(sweep_path).parent / sweep.base).resolve()
     base_data, base_lines = read_yaml(base_path)
+    base_data, base_lines = migrate_scenario(base_data, base_lines, str(base_path))
     base_data, _ = apply_overrides(base_data, dict(sweep.set), str(base_path))
     cells = []
     for i, values in enumerate(sweep.cells()):
@@ -74,24 +97,19 @@ def build_cells(sweep: Sweep, sweep_path: str | Path) -> list[Cell]:
             raise InputError(
                 str(sweep_path), None, err.field, f"{err.message} in cell {i} {values}"
             ) from None
-        cid = cell_id(values)
-        blob = json.dumps(
-            {"scenario": sc.model_dump(mode="json"), "cell_id": cid, "contract": RESULTS_CONTRACT},
-            sort_keys=True,
-        )
-        cells.append(Cell(i, values, sc, cid, hashlib.sha256(blob.encode()).hexdigest()[:24]))
+        cells.append(Cell(i, values, sc, cell_key(sc, sweep.trials, sweep.seed)))
     return cells
 
 
-def _run_chunk(items: list[tuple[str, dict, int]]) -> list[tuple[str, dict]]:
-    """Worker entry point: run cells given as (key, scenario data, cell id)."""
+def _run_chunk(items: list[tuple[str, dict]]) -> list[tuple[str, dict]]:
+    """Worker entry point: run cells given as (key, scenario data)."""
     from fleet import engine
     from fleet.results import Results
 
     out = []
-    for key, data, cid in items:
+    for key, data in items:
         sc = Scenario.model_validate(data)
-        params, state = engine.run(sc, workers=1, stream_prefix=(cid,))
+        params, state = engine.run(sc, workers=1)
         out.append((key, Results(sc, params, state, sc.seed).summary))
     return out
 
@@ -155,7 +173,7 @@ def run_sweep(
         if progress is not None:
             progress(done, len(cells))
 
-    items = [(c.key, c.scenario.model_dump(mode="json"), c.cell_id) for c in pending]
+    items = [(c.key, c.scenario.model_dump(mode="json")) for c in pending]
     if pending:
         with executor_for(scheduler, workers) as pool:
             if pool is None:
@@ -178,7 +196,7 @@ def _write_table(sweep: Sweep, cells: list[Cell], cell_dir: Path, path: Path) ->
     rows = []
     for c in cells:
         summary = json.loads((cell_dir / f"{c.key}.json").read_text())
-        row: dict[str, Any] = {"cell": c.index, "cell_id": str(c.cell_id), **c.values}
+        row: dict[str, Any] = {"cell": c.index, "cell_id": c.key, **c.values}
         for k, v in summary.items():
             if isinstance(v, list) and len(v) == 2:
                 stem = k[:-2] if k.endswith("_m") else k

@@ -28,7 +28,7 @@ def write(tmp_path):
 
 
 MINIMAL = """\
-schema_version: 1
+schema_version: 2
 name: t
 seed: 3
 trials: 10

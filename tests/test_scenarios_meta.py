@@ -27,7 +27,7 @@ def test_scenario_loads_and_runs(path):
 def test_thesis_files_match_the_study_setting(model):
     sc = fleet.load_scenario(SCENARIOS / "thesis" / f"{model}_kinematic.yaml")
     ref = thesis_scenario(
-        model, 1.0, sc.navigation.bearing_sigma_deg, sc.ocean.current.sigma_mps, sc.trials, sc.seed
+        model, 1.0, sc.navigation.bearing_sigma_deg, sc.ocean.current.sigma_m_per_sqrt_s, sc.trials, sc.seed
     )
     assert sc.model_dump(exclude={"name", "description"}) == ref.model_dump(exclude={"name", "description"})
 

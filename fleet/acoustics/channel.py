@@ -1,4 +1,4 @@
-"""The shared USBL channel, in continuous time: schedulers, travel times, collisions.
+"""The shared USBL channel, in continuous time: timings, schedulers, travel times, collisions.
 
 One ship transducer serves every vehicle of a trial. For each trial, the
 events that fall inside a step [t, t + dt) are processed in time order:
@@ -9,371 +9,519 @@ events that fall inside a step [t, t + dt) are processed in time order:
 * a vehicle transmitting (the reply after the turnaround, or its one-way slot
   on its own clock): the USBL measurement is made of its position then, and
   the reply's arrival time at the ship follows from the travel time;
-* a reply finishing at the ship (arrival + one pulse): lost if it overlaps at
-  the receiver, within a pulse, with more other replies than the receiver has
-  codes, or with the ship's own transmission (half duplex); otherwise it is a
-  fix, sent to the vehicle at once (``downlink: instant``) or by broadcast.
+* a reply finishing at the ship (arrival + one pulse): garbled if it overlaps
+  at the receiver, within a pulse, with more other replies than the receiver
+  has codes, or with the ship's own transmission (half duplex); otherwise it
+  is a fix, sent to the vehicle at once (``downlink: instant``) or by broadcast.
 
 Vehicle positions inside the step are interpolated linearly between the step's
-start and end. Codes: SCHED_* for the scheduler, stage codes for in-flight
-replies. Every array is indexed [trial, vehicle, ...]; ``fl`` holds up to
-``K = fl.shape[2]`` replies in flight per vehicle (sized by
-:func:`inflight_capacity`) with columns FL_*.
+start and end. Each vehicle keeps its earliest pending event, and each trial
+the earliest of all, so a step in which nothing happens costs one comparison
+per trial; an event costs a scan over the trial's vehicles. Ties go to the
+ship, then to the lowest vehicle, then to a vehicle's one-way slot before its
+replies in queue order (part of the reproducibility contract: the channel
+stream's draws follow this order).
+
+State and parameters are records (:class:`ChannelParams`, and
+:class:`ChannelState`'s structured arrays :data:`CH_TRIAL`, :data:`CH_VEHICLE`,
+:data:`REPLY`), indexed [trial], [trial, vehicle] or [trial, vehicle, reply];
+each vehicle holds up to ``K`` replies in flight (:func:`inflight_capacity`), a
+ring buffer from ``r_head``.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
-SCHED_ROUND_ROBIN = 0
-SCHED_STAGGERED = 1
-SCHED_SLOTS = 2
-SCHED_CODES = {"round_robin": SCHED_ROUND_ROBIN, "staggered": SCHED_STAGGERED, "slots": SCHED_SLOTS}
+from fleet._jit import compiled, optional
+from fleet._random import normal, uniform
+from fleet.modes import ModeEnum
+from fleet.state import Status, record_dtype
 
+
+class Timing(ModeEnum):
+    thesis_hold = (
+        0,
+        "the study's sample-and-hold: a fix of the true angle (plus noise) is taken at the first step with "
+        "t >= next_update, then next_update = t + 2 depth / c, and used at once (docs/models.md 3.1). "
+        "Idealised: the fix has no latency and the ship needs no channel",
+    )
+    two_way = (
+        1,
+        "the ship interrogates, the transponder replies after the turnaround time, the ship fixes the "
+        "vehicle's position at reply time; in continuous time on the shared channel",
+    )
+    one_way = (
+        2,
+        "vehicles transmit on a schedule of their synchronised clocks; range from the one-way travel time "
+        "(clock error becomes range error); in continuous time on the shared channel",
+    )
+
+
+class Scheduler(ModeEnum):
+    round_robin = 0, "interrogate one vehicle, wait for its reply or the timeout, then the next"
+    staggered = (
+        1,
+        "one interrogation; each vehicle replies after its own delay, computed from its true slant range "
+        "(idealised: the ship knows every range exactly)",
+    )
+    slots = 2, "one-way time slots, one per vehicle, on the vehicles' clocks"
+
+
+#: Most events one trial may hold inside one step before the step is refused.
+MAX_EVENTS_PER_STEP = 100_000
+
+# reply stages
+EMPTY, TO_SEND, IN_FLIGHT = 0, 1, 2
+# event kinds (and their precedence on ties: lower first)
+SHIP, SLOT, TRANSMIT, ARRIVE = 0, 1, 2, 3
+
+
+class ChannelParams(NamedTuple):
+    """The channel's constants (SI units; angles in radians)."""
+
+    c_mps: float  # true sound speed
+    c_assumed_mps: float  # the ship's assumed sound speed
+    pulse_s: float
+    turnaround_s: float
+    guard_s: float
+    timeout_s: float
+    slot_s: float
+    codes: int  # replies the receiver separates at once
+    downlink: bool  # fixes go down by broadcast on the channel
+    downlink_s: float
+    scheduler: int  # Scheduler
+    bearing_sigma_rad: float
+    range_sigma_m: float
+    range_sigma_fraction: float
+    max_range_m: float
+    cone_rad: float
+    outlier_p: float
+    outlier_sigma_m: float
+    loss_p: float  # loss probability at the maximum range
+    gps_sigma_m: float
+    inflight: int  # K: replies one vehicle can have in flight
+
+
+#: The channel of each trial (n,): the ship's next action (next_s), the time the
+#: channel carried a signal (busy_s), the ship's last two transmissions
+#: (tx_start_s, tx_end_s (2); the receiver is deaf then), the round-robin
+#: pointer (rr), replies the ship waits for (outstanding), interrogations sent
+#: (pings), the trial's earliest pending event (next_event_s).
+CH_TRIAL = record_dtype(
+    ("next_s", "f8"), ("busy_s", "f8"), ("tx_start_s", "f8", (2,)), ("tx_end_s", "f8", (2,)),
+    ("next_event_s", "f8"), ("rr", "i8"), ("outstanding", "i8"), ("pings", "i8"),
+)
+#: Each vehicle's side of the channel (n, v): a fix on its way down (pend_s its
+#: arrival at the vehicle, inf when none; pend_m (2) its offset from the target;
+#: pend_valid_s its validity), awaiting a downlink broadcast, replies lost
+#: (range, cone, loss, timeout) and garbled at the receiver, fix latency at the
+#: ship (lat_sum_s, lat_n), the next one-way slot on the vehicle's clock
+#: (slot_next_s), the clock's error = clock_off_s + clock_drift * t, its earliest
+#: pending event (vnext_s, vnext_kind, vnext_slot), and its reply queue (a ring
+#: of K replies from r_head, r_count of them).
+CH_VEHICLE = record_dtype(
+    ("pend_s", "f8"), ("pend_m", "f8", (2,)), ("pend_valid_s", "f8"), ("lat_sum_s", "f8"),
+    ("slot_next_s", "f8"), ("clock_off_s", "f8"), ("clock_drift", "f8"), ("vnext_s", "f8"),
+    ("lost", "i8"), ("garbled", "i8"), ("lat_n", "i8"), ("vnext_slot", "i8"), ("r_count", "i8"), ("r_head", "i8"),
+    ("awaiting", "i1"), ("vnext_kind", "i1"),
+)
+#: A reply (n, v, K): transmit time, arrival at the ship, validity (the
+#: measurement), the measured offset from the target (ex_m, ey_m), request time
+#: (interrogation or schedule), true slant range at transmission, stage
+#: (EMPTY, TO_SEND, IN_FLIGHT) and a garbled mark from an overlap.
+REPLY = record_dtype(
+    ("tx_s", "f8"), ("rx_s", "f8"), ("valid_s", "f8"), ("ex_m", "f8"), ("ey_m", "f8"), ("req_s", "f8"),
+    ("range_m", "f8"), ("stage", "i1"), ("garbled", "i1"),
+)
+
+
+class ChannelState(NamedTuple):
+    """The channel of every trial: records per trial, per vehicle and per reply in flight."""
+
+    trial: np.ndarray  # (n,) CH_TRIAL
+    vehicle: np.ndarray  # (n, v) CH_VEHICLE
+    reply: np.ndarray  # (n, v, K) REPLY
 
 
 def inflight_capacity(one_way_travel_s: float, cycle_s: float) -> int:
     """Replies one vehicle can have in flight: the travel time over the shortest cycle, plus two."""
     return int(math.ceil(one_way_travel_s / cycle_s)) + 2
-# columns of fl (floats)
-FL_TX, FL_RX, FL_VALID, FL_EX, FL_EY, FL_REQ, FL_RANGE = range(7)
-N_FL = 7
-# fl_stage values
-EMPTY, TO_SEND, IN_FLIGHT = 0, 1, 2
-# ch_f columns: next ship action, busy time, the last two ship transmissions (start, end)
-CH_NEXT, CH_BUSY, CH_TX0S, CH_TX0E, CH_TX1S, CH_TX1E = range(6)
-N_CHF = 6
-# ch_i columns: round-robin pointer, replies outstanding, interrogations
-CI_RR, CI_OUT, CI_PINGS = range(3)
-N_CHI = 3
-
-# channel constants tuple `cc` (floats), in this order
-(CC_C, CC_C_ASSUMED, CC_PULSE, CC_TURN, CC_GUARD, CC_TIMEOUT, CC_SLOT, CC_CODES, CC_DL,
- CC_DL_S, CC_SCHED, CC_SA, CC_RS0, CC_RSF, CC_MAXR, CC_CONE, CC_POUT, CC_OUTSIG, CC_PLOSS,
- CC_GPS) = range(20)  # fmt: skip
 
 
-@njit(inline="always", cache=True)
+def initial_channel(cp: ChannelParams, n: int, drop_s: np.ndarray, clock_off: np.ndarray,
+                    clock_drift: np.ndarray) -> ChannelState:  # fmt: skip
+    """Nobody in the water; the first one-way slots after each vehicle's drop."""
+    v, k = len(drop_s), cp.inflight
+    dl = cp.downlink_s if cp.downlink else 0.0
+    cycle = cp.slot_s * v + dl
+    base = dl + cp.slot_s * np.arange(v)
+    first_slot = base + np.maximum(0, np.ceil((drop_s - base) / cycle)) * cycle
+    trial = np.zeros(n, CH_TRIAL)
+    trial["next_s"] = (0.0 if cp.downlink else math.inf) if cp.scheduler == Scheduler.slots else 0.0
+    trial["tx_start_s"] = trial["tx_end_s"] = -np.inf
+    trial["next_event_s"] = -np.inf
+    vehicle = np.zeros((n, v), CH_VEHICLE)
+    vehicle["pend_s"] = np.inf
+    vehicle["slot_next_s"] = first_slot
+    vehicle["clock_off_s"], vehicle["clock_drift"] = clock_off, clock_drift
+    vehicle["vnext_s"], vehicle["vnext_kind"] = np.inf, -1
+    return ChannelState(trial, vehicle, np.zeros((n, v, k), REPLY))
+
+
+@compiled
 def _interp(a0, a1, frac):
     return a0 + (a1 - a0) * frac
 
 
-@njit(cache=True)
-def _ship_transmit(chf, i, start, end):
+@compiled
+def pickup(cv, start):
+    """A fix that has reached the vehicle (its channel record cv) by ``start``: (got, x, y, validity, arrival)."""
+    if cv.pend_s <= start:
+        arrived = cv.pend_s
+        cv.pend_s = math.inf
+        return True, cv.pend_m[0], cv.pend_m[1], cv.pend_valid_s, arrived
+    return False, 0.0, 0.0, 0.0, start
+
+
+def _no_channel(cp, i, t, dt, dirty, ch, veh, ship, vp, g):
+    return
+
+
+@optional(_no_channel)
+def deliver_fixes(cp, i, t, dt, dirty, ch, veh, ship, vp, g):
+    """Process trial i's channel events inside [t, t + dt), in time order.
+
+    ``dirty``: a vehicle of the trial dropped or landed this step (its one-way
+    slots start or stop). Nothing happens to a trial whose earliest event lies
+    after the step.
+    """
+    end_t = t + dt
+    v = veh.shape[1]
+    tr = ch.trial[i]
+    if dirty:
+        for j in range(v):
+            _vehicle_next(i, j, cp, ch, veh)
+    elif tr.next_event_s >= end_t:
+        return
+    sh = ship[i]
+    for _ in range(MAX_EVENTS_PER_STEP):
+        te, kind, jj, kk = tr.next_s, SHIP, -1, -1
+        for j in range(v):
+            cv = ch.vehicle[i, j]
+            if cv.vnext_s < te:
+                te, kind, jj, kk = cv.vnext_s, cv.vnext_kind, j, cv.vnext_slot
+        if te >= end_t:
+            tr.next_event_s = te
+            return
+        if te < t:
+            te = t  # an event left over from rounding: handle it now
+        frac = (te - t) / dt
+        sx = _interp(sh.prev_m[0], sh.pos_m[0], frac)
+        sy = _interp(sh.prev_m[1], sh.pos_m[1], frac)
+        if kind == SHIP:
+            _ship_action(i, te, t, dt, cp, ch, veh, sx, sy)
+            for j in range(v):
+                _vehicle_next(i, j, cp, ch, veh)
+            continue
+        cv = ch.vehicle[i, jj]
+        if kind == SLOT:  # a one-way slot: the vehicle transmits now on its clock's schedule
+            sched_t = cv.slot_next_s
+            cv.slot_next_s += cp.slot_s * v + (cp.downlink_s if cp.downlink else 0.0)
+            if _push(ch, i, jj, te, sched_t):
+                q = (cv.r_head + cv.r_count - 1) % cp.inflight
+                _transmit(i, jj, q, te, frac, cp, ch, veh, vp, sx, sy, g, True, sched_t)
+        elif kind == TRANSMIT:
+            _transmit(i, jj, kk, te, frac, cp, ch, veh, vp, sx, sy, g, False, 0.0)
+            if ch.reply[i, jj, kk].stage == EMPTY and cp.scheduler != Scheduler.slots:
+                tr.outstanding -= 1  # lost on the way: the ship will time out
+        else:
+            _resolve(i, jj, kk, te, cp, ch, veh, sx, sy)
+        _vehicle_next(i, jj, cp, ch, veh)
+    raise RuntimeError("channel: over 100,000 events in one step of one trial; refusing to go on "
+                       "(is time.dt_s far longer than the channel's cycle?)")  # fmt: skip
+
+
+@compiled
+def _vehicle_next(i, j, cp, ch, veh):
+    """Refresh vehicle j's earliest event: its one-way slot (when falling), then its replies in order."""
+    cv = ch.vehicle[i, j]
+    te, kind, kk = math.inf, -1, 0
+    if cp.scheduler == Scheduler.slots and veh[i, j].status == Status.FALLING:
+        sn = cv.slot_next_s
+        te, kind = sn - (cv.clock_off_s + cv.clock_drift * sn), SLOT
+    k = cp.inflight
+    for q in range(cv.r_count):
+        slot = (cv.r_head + q) % k
+        rep = ch.reply[i, j, slot]
+        if rep.stage == EMPTY:
+            continue
+        if rep.stage == TO_SEND:
+            when, k2 = rep.tx_s, TRANSMIT
+        else:
+            when, k2 = rep.rx_s + cp.pulse_s, ARRIVE
+        if when < te:
+            te, kind, kk = when, k2, slot
+    cv.vnext_s = te
+    cv.vnext_kind = kind
+    cv.vnext_slot = kk
+
+
+@compiled
+def _ship_transmit(tr, start, end):
     """Record a ship transmission (the receiver is deaf meanwhile: half duplex)."""
-    chf[i, CH_TX1S] = chf[i, CH_TX0S]
-    chf[i, CH_TX1E] = chf[i, CH_TX0E]
-    chf[i, CH_TX0S] = start
-    chf[i, CH_TX0E] = end
-    chf[i, CH_BUSY] += end - start
+    tr.tx_start_s[1] = tr.tx_start_s[0]
+    tr.tx_end_s[1] = tr.tx_end_s[0]
+    tr.tx_start_s[0] = start
+    tr.tx_end_s[0] = end
+    tr.busy_s += end - start
 
 
-@njit(cache=True)
-def _push(fl, stage, count, head, i, j, tx, req):
+@compiled
+def _push(ch, i, j, tx, req):
     """Queue a reply of vehicle j to be transmitted at tx; False if the queue is full."""
-    K = stage.shape[2]
-    if count[i, j] >= K:
+    cv = ch.vehicle[i, j]
+    k = ch.reply.shape[2]
+    if cv.r_count >= k:
         return False
-    slot = (head[i, j] + count[i, j]) % K
-    fl[i, j, slot, FL_TX] = tx
-    fl[i, j, slot, FL_REQ] = req
-    stage[i, j, slot] = TO_SEND
-    count[i, j] += 1
+    rep = ch.reply[i, j, (cv.r_head + cv.r_count) % k]
+    rep.tx_s = tx
+    rep.req_s = req
+    rep.stage = TO_SEND
+    cv.r_count += 1
     return True
 
 
-@njit(cache=True)
-def _drop_head(stage, count, head, i, j):
-    stage[i, j, head[i, j]] = EMPTY
-    head[i, j] = (head[i, j] + 1) % stage.shape[2]
-    count[i, j] -= 1
-
-
-@njit(cache=True)
-def channel_step(
-    t, dt, cc, target, clock_off, clock_drift,
-    pos0, pos1, depth0, depth1, ship0, ship1, status,
-    fl, stage, collided_flag, count, head, chf, chi, slot_next,
-    pend_s, pend, awaiting, lost, collided, lat_sum, lat_n, g_chan,
-):  # fmt: skip
-    """Process the channel events of every trial inside [t, t + dt)."""
-    n, v = status.shape
-    end_t = t + dt
-    pulse = cc[CC_PULSE]
-    sched = int(cc[CC_SCHED])
-    for i in range(n):
-        for _guard in range(100_000):  # events of this trial in this step, in time order
-            te = math.inf
-            kind = -1
-            jj = -1
-            kk = -1
-            if chf[i, CH_NEXT] < end_t:
-                te = chf[i, CH_NEXT]
-                kind = 0
-            for j in range(v):
-                if sched == SCHED_SLOTS and status[i, j] == 0:
-                    true_tx = slot_next[i, j] - (clock_off[i, j] + clock_drift[i, j] * slot_next[i, j])
-                    if true_tx < te:
-                        te, kind, jj = true_tx, 1, j
-                for q in range(count[i, j]):
-                    slot = (head[i, j] + q) % stage.shape[2]
-                    if stage[i, j, slot] == EMPTY:
-                        continue
-                    if stage[i, j, slot] == TO_SEND:
-                        when = fl[i, j, slot, FL_TX]
-                        k2 = 2
-                    else:
-                        when = fl[i, j, slot, FL_RX] + pulse
-                        k2 = 3
-                    if when < te:
-                        te, kind, jj, kk = when, k2, j, slot
-            if kind < 0 or te >= end_t:
-                break
-            if te < t:
-                te = t  # an event left over from rounding: handle it now
-            frac = (te - t) / dt
-            sx = _interp(ship0[i, 0], ship1[i, 0], frac)
-            sy = _interp(ship0[i, 1], ship1[i, 1], frac)
-            if kind == 0:
-                _ship_action(i, te, t, dt, cc, sched, pos0, pos1, depth0, depth1, sx, sy, status,
-                             fl, stage, count, head, chf, chi, pend_s, awaiting, lost)  # fmt: skip
-            elif kind == 1:
-                # a one-way slot: the vehicle transmits now on its clock's schedule
-                sched_t = slot_next[i, jj]
-                slot_next[i, jj] += cc[CC_SLOT] * v + (cc[CC_DL_S] if cc[CC_DL] > 0 else 0.0)
-                if _push(fl, stage, count, head, i, jj, te, sched_t):
-                    q = (head[i, jj] + count[i, jj] - 1) % stage.shape[2]
-                    _transmit(i, jj, q, te, frac, cc, target, pos0, pos1, depth0, depth1, sx, sy,
-                              fl, stage, count, head, lost, g_chan, True, sched_t)  # fmt: skip
-            elif kind == 2:
-                _transmit(i, jj, kk, te, frac, cc, target, pos0, pos1, depth0, depth1, sx, sy,
-                          fl, stage, count, head, lost, g_chan, False, 0.0)  # fmt: skip
-                if stage[i, jj, kk] == EMPTY and sched != SCHED_SLOTS:
-                    chi[i, CI_OUT] -= 1  # lost on the way: the ship will time out
-            else:
-                _resolve(i, jj, kk, te, cc, sched, v, fl, stage, collided_flag, count, head, chf, chi,
-                         pend_s, pend, awaiting, collided, lat_sum, lat_n, depth1, pos1, sx, sy)  # fmt: skip
-
-
-@njit(cache=True)
-def _ship_action(i, te, t, dt, cc, sched, pos0, pos1, depth0, depth1, sx, sy, status,
-                 fl, stage, count, head, chf, chi, pend_s, awaiting, lost):  # fmt: skip
-    n, v = status.shape
-    c = cc[CC_C]
-    pulse = cc[CC_PULSE]
-    frac = (te - t) / dt
-    if sched == SCHED_SLOTS:
-        # downlink broadcast at the start of each cycle
-        cycle = cc[CC_SLOT] * v + cc[CC_DL_S]
-        _broadcast(i, te, cc, v, pos1, depth1, sx, sy, chf, pend_s, awaiting)
-        chf[i, CH_NEXT] = te + cycle
-        return
-    # replies still outstanding at the deadline are lost
-    if chi[i, CI_OUT] > 0:
-        for j in range(v):
-            while count[i, j] > 0:
-                _drop_head(stage, count, head, i, j)
-                lost[i, j] += 1
-        chi[i, CI_OUT] = 0
-    active = 0
-    for j in range(v):
-        if status[i, j] == 0:
-            active += 1
-    if active == 0:
-        chf[i, CH_NEXT] = te + dt  # nobody in the water yet: look again next step
-        return
-    _ship_transmit(chf, i, te, te + pulse)
-    chi[i, CI_PINGS] += 1
-    if sched == SCHED_ROUND_ROBIN:
-        j = chi[i, CI_RR] % v
-        while status[i, j] != 0:
-            j = (j + 1) % v
-        chi[i, CI_RR] = j + 1
-        r = _slant(i, j, frac, pos0, pos1, depth0, depth1, sx, sy)
-        if _push(fl, stage, count, head, i, j, te + r / c + cc[CC_TURN], te):
-            chi[i, CI_OUT] = 1
-        chf[i, CH_NEXT] = te + cc[CC_TIMEOUT]
-    else:
-        # staggered: one interrogation; delays from each vehicle's predicted round trip
-        longest = 0.0
-        for j in range(v):
-            if status[i, j] == 0:
-                r = _slant(i, j, frac, pos0, pos1, depth0, depth1, sx, sy)
-                longest = max(longest, 2.0 * r / c)
-        k = 0
-        for j in range(v):
-            if status[i, j] == 0:
-                r = _slant(i, j, frac, pos0, pos1, depth0, depth1, sx, sy)
-                delay = longest - 2.0 * r / c + k * (pulse + cc[CC_GUARD])
-                if _push(fl, stage, count, head, i, j, te + r / c + cc[CC_TURN] + delay, te):
-                    chi[i, CI_OUT] += 1
-                k += 1
-        chf[i, CH_NEXT] = te + cc[CC_TIMEOUT] + k * (pulse + cc[CC_GUARD])
-
-
-@njit(inline="always", cache=True)
-def _slant(i, j, frac, pos0, pos1, depth0, depth1, sx, sy):
-    dx = _interp(pos0[i, j, 0], pos1[i, j, 0], frac) - sx
-    dy = _interp(pos0[i, j, 1], pos1[i, j, 1], frac) - sy
-    dz = _interp(depth0[i, j], depth1[i, j], frac)
-    return math.sqrt(dx * dx + dy * dy + dz * dz)
-
-
-@njit(cache=True)
-def _transmit(i, j, q, te, frac, cc, target, pos0, pos1, depth0, depth1, sx, sy,
-              fl, stage, count, head, lost, g, one_way, sched_t):  # fmt: skip
-    """Vehicle j transmits reply q at te: measure its position, find the arrival time."""
-    c = cc[CC_C]
-    px = _interp(pos0[i, j, 0], pos1[i, j, 0], frac)
-    py = _interp(pos0[i, j, 1], pos1[i, j, 1], frac)
-    pz = _interp(depth0[i, j], depth1[i, j], frac)
-    dx, dy = px - sx, py - sy
-    r = math.sqrt(dx * dx + dy * dy + pz * pz)
-    # draws, always the same number per reply (common random numbers)
-    n_ax, n_ay, n_r = g.standard_normal(), g.standard_normal(), g.standard_normal()
-    u_loss, u_out = g.random(), g.random()
-    o_x, o_y = g.standard_normal(), g.standard_normal()
-    gps_x, gps_y = g.standard_normal(), g.standard_normal()
-    off_vertical = math.atan2(math.sqrt(dx * dx + dy * dy), pz)
-    p_loss = cc[CC_PLOSS] * (r / cc[CC_MAXR]) ** 2 if math.isfinite(cc[CC_MAXR]) else 0.0
-    if r > cc[CC_MAXR] or off_vertical > cc[CC_CONE] or u_loss < p_loss:
-        stage[i, j, q] = EMPTY
-        _remove(stage, count, head, i, j)
-        lost[i, j] += 1
-        return
-    # range: the ship's assumed sound speed; one-way adds the clock error (arrival - schedule)
-    rx = te + r / c
-    if one_way:  # travel time = arrival - the scheduled (clock) transmit time
-        r_meas = cc[CC_C_ASSUMED] * (rx - sched_t)
-    else:  # half the round trip; the interrogation's leg is taken equal to the reply's
-        r_meas = r * cc[CC_C_ASSUMED] / c
-    r_meas += (cc[CC_RS0] + cc[CC_RSF] * r) * n_r
-    ax = math.atan2(dx, pz) + cc[CC_SA] * n_ax
-    ay = math.atan2(dy, pz) + cc[CC_SA] * n_ay
-    tx_, ty_ = math.tan(ax), math.tan(ay)
-    norm = math.sqrt(tx_ * tx_ + ty_ * ty_ + 1.0)
-    ex = sx + cc[CC_GPS] * gps_x + r_meas * tx_ / norm
-    ey = sy + cc[CC_GPS] * gps_y + r_meas * ty_ / norm
-    if u_out < cc[CC_POUT]:
-        ex += cc[CC_OUTSIG] * o_x
-        ey += cc[CC_OUTSIG] * o_y
-    fl[i, j, q, FL_RX] = rx
-    fl[i, j, q, FL_VALID] = te
-    fl[i, j, q, FL_EX] = ex - target[j, 0]
-    fl[i, j, q, FL_EY] = ey - target[j, 1]
-    fl[i, j, q, FL_RANGE] = r
-    stage[i, j, q] = IN_FLIGHT
-
-
-@njit(cache=True)
-def _remove(stage, count, head, i, j):
+@compiled
+def _remove(ch, i, j):
     """Advance vehicle j's queue head past finished (EMPTY) entries.
 
     An entry finished behind the head stays as a hole, skipped by every scan,
     until the head reaches it.
     """
-    while count[i, j] > 0 and stage[i, j, head[i, j]] == EMPTY:
-        head[i, j] = (head[i, j] + 1) % stage.shape[2]
-        count[i, j] -= 1
+    cv = ch.vehicle[i, j]
+    k = ch.reply.shape[2]
+    while cv.r_count > 0 and ch.reply[i, j, cv.r_head].stage == EMPTY:
+        cv.r_head = (cv.r_head + 1) % k
+        cv.r_count -= 1
 
 
-@njit(cache=True)
-def _resolve(i, j, q, te, cc, sched, v, fl, stage, collided_flag, count, head, chf, chi,
-             pend_s, pend, awaiting, collided, lat_sum, lat_n, depth1, pos1, sx, sy):  # fmt: skip
-    """Reply q of vehicle j has finished arriving (te = arrival + pulse)."""
-    pulse = cc[CC_PULSE]
-    rx = fl[i, j, q, FL_RX]
-    # overlap with other replies at the receiver, and with the ship's own transmissions
-    overlapping = 0
+@compiled
+def _ship_action(i, te, t, dt, cp, ch, veh, sx, sy):
+    v = veh.shape[1]
+    tr = ch.trial[i]
+    if cp.scheduler == Scheduler.slots:  # downlink broadcast at the start of each cycle
+        cycle = cp.slot_s * v + cp.downlink_s
+        _broadcast(i, te, cp, ch, veh, sx, sy)
+        tr.next_s = te + cycle
+        return
+    if tr.outstanding > 0:  # replies still outstanding at the deadline are lost
+        k = ch.reply.shape[2]
+        for j in range(v):
+            cv = ch.vehicle[i, j]
+            while cv.r_count > 0:
+                ch.reply[i, j, cv.r_head].stage = EMPTY
+                cv.r_head = (cv.r_head + 1) % k
+                cv.r_count -= 1
+                cv.lost += 1
+        tr.outstanding = 0
+    active = 0
+    for j in range(v):
+        if veh[i, j].status == Status.FALLING:
+            active += 1
+    if active == 0:
+        tr.next_s = te + dt  # nobody in the water yet: look again next step
+        return
+    _ship_transmit(tr, te, te + cp.pulse_s)
+    tr.pings += 1
+    frac = (te - t) / dt
+    c = cp.c_mps
+    if cp.scheduler == Scheduler.round_robin:
+        j = tr.rr % v
+        while veh[i, j].status != Status.FALLING:
+            j = (j + 1) % v
+        tr.rr = j + 1
+        r = _slant(veh[i, j], frac, sx, sy)
+        if _push(ch, i, j, te + r / c + cp.turnaround_s, te):
+            tr.outstanding = 1
+        tr.next_s = te + cp.timeout_s
+        return
+    # staggered: one interrogation; delays from each vehicle's predicted round trip
+    longest = 0.0
+    for j in range(v):
+        if veh[i, j].status == Status.FALLING:
+            longest = max(longest, 2.0 * _slant(veh[i, j], frac, sx, sy) / c)
+    k = 0
+    for j in range(v):
+        if veh[i, j].status == Status.FALLING:
+            r = _slant(veh[i, j], frac, sx, sy)
+            delay = longest - 2.0 * r / c + k * (cp.pulse_s + cp.guard_s)
+            if _push(ch, i, j, te + r / c + cp.turnaround_s + delay, te):
+                tr.outstanding += 1
+            k += 1
+    tr.next_s = te + cp.timeout_s + k * (cp.pulse_s + cp.guard_s)
+
+
+@compiled
+def _slant(rv, frac, sx, sy):
+    """Slant range from the ship (sx, sy) to vehicle record rv at a fraction of the step."""
+    dx = _interp(rv.prev_pos_m[0], rv.pos_m[0], frac) - sx
+    dy = _interp(rv.prev_pos_m[1], rv.pos_m[1], frac) - sy
+    dz = _interp(rv.prev_depth_m, rv.depth_m, frac)
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@compiled
+def _transmit(i, j, q, te, frac, cp, ch, veh, vp, sx, sy, g, one_way, sched_t):
+    """Vehicle j transmits reply q at te: measure its position, find the arrival time."""
+    c = cp.c_mps
+    rv = veh[i, j]
+    rep = ch.reply[i, j, q]
+    px = _interp(rv.prev_pos_m[0], rv.pos_m[0], frac)
+    py = _interp(rv.prev_pos_m[1], rv.pos_m[1], frac)
+    pz = _interp(rv.prev_depth_m, rv.depth_m, frac)
+    dx, dy = px - sx, py - sy
+    r = math.sqrt(dx * dx + dy * dy + pz * pz)
+    # draws, always the same number per reply (common random numbers)
+    n_ax, n_ay, n_r = normal(g), normal(g), normal(g)
+    u_loss, u_out = uniform(g), uniform(g)
+    o_x, o_y = normal(g), normal(g)
+    gps_x, gps_y = normal(g), normal(g)
+    off_vertical = math.atan2(math.sqrt(dx * dx + dy * dy), pz)
+    p_loss = cp.loss_p * (r / cp.max_range_m) ** 2 if math.isfinite(cp.max_range_m) else 0.0
+    if r > cp.max_range_m or off_vertical > cp.cone_rad or u_loss < p_loss:
+        rep.stage = EMPTY
+        _remove(ch, i, j)
+        ch.vehicle[i, j].lost += 1
+        return
+    # range: the ship's assumed sound speed; one-way adds the clock error (arrival - schedule)
+    rx = te + r / c
+    if one_way:  # travel time = arrival - the scheduled (clock) transmit time
+        r_meas = cp.c_assumed_mps * (rx - sched_t)
+    else:  # half the round trip; the interrogation's leg is taken equal to the reply's
+        r_meas = r * cp.c_assumed_mps / c
+    r_meas += (cp.range_sigma_m + cp.range_sigma_fraction * r) * n_r
+    ax = math.atan2(dx, pz) + cp.bearing_sigma_rad * n_ax
+    ay = math.atan2(dy, pz) + cp.bearing_sigma_rad * n_ay
+    tx_, ty_ = math.tan(ax), math.tan(ay)
+    norm = math.sqrt(tx_ * tx_ + ty_ * ty_ + 1.0)
+    ex = sx + cp.gps_sigma_m * gps_x + r_meas * tx_ / norm
+    ey = sy + cp.gps_sigma_m * gps_y + r_meas * ty_ / norm
+    if u_out < cp.outlier_p:
+        ex += cp.outlier_sigma_m * o_x
+        ey += cp.outlier_sigma_m * o_y
+    rep.rx_s = rx
+    rep.valid_s = te
+    rep.ex_m = ex - vp[j].target_m[0]
+    rep.ey_m = ey - vp[j].target_m[1]
+    rep.range_m = r
+    rep.stage = IN_FLIGHT
+
+
+@compiled
+def _overlapping(i, j, q, rx, pulse, ch, mark):
+    """In-flight replies other than (j, q) arriving within a pulse of rx; ``mark``: flag them garbled."""
+    v, k = ch.reply.shape[1], ch.reply.shape[2]
+    count = 0
     for j2 in range(v):
-        for q2 in range(count[i, j2]):
-            s2 = (head[i, j2] + q2) % stage.shape[2]
-            if (j2 != j or s2 != q) and stage[i, j2, s2] == IN_FLIGHT:
-                if abs(fl[i, j2, s2, FL_RX] - rx) < pulse:
-                    overlapping += 1
-    garbled = collided_flag[i, j, q] != 0
-    if overlapping + 1 > cc[CC_CODES]:
+        cv = ch.vehicle[i, j2]
+        for q2 in range(cv.r_count):
+            s2 = (cv.r_head + q2) % k
+            rep = ch.reply[i, j2, s2]
+            if rep.stage == IN_FLIGHT and abs(rep.rx_s - rx) < pulse:
+                if mark:
+                    rep.garbled = 1
+                elif j2 != j or s2 != q:
+                    count += 1
+    return count
+
+
+@compiled
+def _resolve(i, j, q, te, cp, ch, veh, sx, sy):
+    """Reply q of vehicle j has finished arriving (te = arrival + pulse)."""
+    pulse = cp.pulse_s
+    tr, cv, rep = ch.trial[i], ch.vehicle[i, j], ch.reply[i, j, q]
+    rx = rep.rx_s
+    garbled = rep.garbled != 0
+    if _overlapping(i, j, q, rx, pulse, ch, False) + 1 > cp.codes:
         garbled = True
-        for j2 in range(v):
-            for q2 in range(count[i, j2]):
-                s2 = (head[i, j2] + q2) % stage.shape[2]
-                if stage[i, j2, s2] == IN_FLIGHT and abs(fl[i, j2, s2, FL_RX] - rx) < pulse:
-                    collided_flag[i, j2, s2] = 1
-    for a, b in ((chf[i, CH_TX0S], chf[i, CH_TX0E]), (chf[i, CH_TX1S], chf[i, CH_TX1E])):
-        if rx < b and rx + pulse > a:
+        _overlapping(i, j, q, rx, pulse, ch, True)
+    for w in range(2):  # the ship's own transmissions
+        if rx < tr.tx_end_s[w] and rx + pulse > tr.tx_start_s[w]:
             garbled = True
     if garbled:
-        collided[i, j] += 1
+        cv.garbled += 1
     else:
-        chf[i, CH_BUSY] += pulse
-        pend[i, j, 0] = fl[i, j, q, FL_EX]
-        pend[i, j, 1] = fl[i, j, q, FL_EY]
-        pend[i, j, 2] = fl[i, j, q, FL_VALID]
-        lat_sum[i, j] += rx - fl[i, j, q, FL_REQ]
-        lat_n[i, j] += 1
-        if cc[CC_DL] > 0:
-            awaiting[i, j] = 1
+        tr.busy_s += pulse
+        cv.pend_m[0] = rep.ex_m
+        cv.pend_m[1] = rep.ey_m
+        cv.pend_valid_s = rep.valid_s
+        cv.lat_sum_s += rx - rep.req_s
+        cv.lat_n += 1
+        if cp.downlink:
+            cv.awaiting = 1
         else:
-            pend_s[i, j] = rx
-    collided_flag[i, j, q] = 0
-    stage[i, j, q] = EMPTY
-    _remove(stage, count, head, i, j)
-    if sched == SCHED_SLOTS:
+            cv.pend_s = rx
+    rep.garbled = 0
+    rep.stage = EMPTY
+    _remove(ch, i, j)
+    if cp.scheduler == Scheduler.slots:
         return
-    chi[i, CI_OUT] -= 1
-    if chi[i, CI_OUT] <= 0:
-        chi[i, CI_OUT] = 0
-        nxt = te + cc[CC_GUARD]
-        if cc[CC_DL] > 0:
-            _broadcast(i, te, cc, v, pos1, depth1, sx, sy, chf, pend_s, awaiting)
-            nxt += cc[CC_DL_S]
-        chf[i, CH_NEXT] = min(chf[i, CH_NEXT], nxt)
+    tr.outstanding -= 1
+    if tr.outstanding <= 0:
+        tr.outstanding = 0
+        nxt = te + cp.guard_s
+        if cp.downlink:
+            _broadcast(i, te, cp, ch, veh, sx, sy)
+            nxt += cp.downlink_s
+        tr.next_s = min(tr.next_s, nxt)
 
 
-@njit(cache=True)
-def _broadcast(i, te, cc, v, pos1, depth1, sx, sy, chf, pend_s, awaiting):
+@compiled
+def _broadcast(i, te, cp, ch, veh, sx, sy):
     """One downlink broadcast carries every fix waiting to go down."""
+    v = veh.shape[1]
     any_waiting = False
     for j in range(v):
-        if awaiting[i, j]:
+        if ch.vehicle[i, j].awaiting:
             any_waiting = True
     if not any_waiting:
         return
-    end = te + cc[CC_DL_S]
-    _ship_transmit(chf, i, te, end)
+    end = te + cp.downlink_s
+    _ship_transmit(ch.trial[i], te, end)
     for j in range(v):
-        if awaiting[i, j]:
-            dx, dy = pos1[i, j, 0] - sx, pos1[i, j, 1] - sy
-            r = math.sqrt(dx * dx + dy * dy + depth1[i, j] ** 2)
-            pend_s[i, j] = end + r / cc[CC_C]
-            awaiting[i, j] = 0
+        cv = ch.vehicle[i, j]
+        if cv.awaiting:
+            rv = veh[i, j]
+            dx, dy = rv.pos_m[0] - sx, rv.pos_m[1] - sy
+            r = math.sqrt(dx * dx + dy * dy + rv.depth_m**2)
+            cv.pend_s = end + r / cp.c_mps
+            cv.awaiting = 0
 
 
-def channel_constants(scenario, usbl, timeout_s: float) -> np.ndarray:
+def channel_params(scenario, usbl, timeout_s: float, inflight: int) -> ChannelParams | None:
+    """The channel's constants, or None for the study's sample-and-hold timing (no channel)."""
     nav = scenario.navigation
-    sched = nav.effective_scheduler
-    cc = np.zeros(20)
-    cc[CC_C] = scenario.ocean.sound_speed_mps
-    cc[CC_C_ASSUMED] = scenario.ocean.sound_speed_mps + nav.sound_speed_error_mps
-    cc[CC_PULSE] = nav.pulse_s
-    cc[CC_TURN] = nav.turnaround_s
-    cc[CC_GUARD] = nav.guard_s
-    cc[CC_TIMEOUT] = timeout_s
-    cc[CC_SLOT] = nav.slot_s
-    cc[CC_CODES] = nav.codes
-    cc[CC_DL] = 1.0 if nav.downlink == "channel" else 0.0
-    cc[CC_DL_S] = nav.downlink_s
-    cc[CC_SCHED] = SCHED_CODES.get(sched, 0) if sched else 0
-    cc[CC_SA] = usbl.bearing_sigma_rad
-    cc[CC_RS0] = usbl.range_sigma_m
-    cc[CC_RSF] = usbl.range_sigma_fraction
-    cc[CC_MAXR] = usbl.max_range_m
-    cc[CC_CONE] = usbl.cone_half_angle_rad
-    cc[CC_POUT] = nav.outlier_probability
-    cc[CC_OUTSIG] = nav.outlier_sigma_m
-    cc[CC_PLOSS] = nav.loss_probability_at_max_range
-    cc[CC_GPS] = scenario.ship.gps_sigma_m
-    return cc
+    if nav.timing == Timing.thesis_hold.name:
+        return None
+    return ChannelParams(
+        c_mps=scenario.ocean.sound_speed_mps,
+        c_assumed_mps=scenario.ocean.sound_speed_mps + nav.sound_speed_error_mps,
+        pulse_s=nav.pulse_s, turnaround_s=nav.turnaround_s, guard_s=nav.guard_s, timeout_s=float(timeout_s),
+        slot_s=nav.slot_s, codes=int(nav.codes), downlink=nav.downlink == "channel", downlink_s=nav.downlink_s,
+        scheduler=Scheduler.code(nav.effective_scheduler), bearing_sigma_rad=usbl.bearing_sigma_rad,
+        range_sigma_m=usbl.range_sigma_m, range_sigma_fraction=usbl.range_sigma_fraction,
+        max_range_m=usbl.max_range_m, cone_rad=usbl.cone_half_angle_rad, outlier_p=nav.outlier_probability,
+        outlier_sigma_m=nav.outlier_sigma_m, loss_p=nav.loss_probability_at_max_range,
+        gps_sigma_m=scenario.ship.gps_sigma_m, inflight=int(inflight),
+    )  # fmt: skip
+
+
+@compiled
+def channel_step(cp, t, dt, dirty, ch, veh, ship, vp, g):
+    """The channel's events of every trial inside [t, t + dt) (the kernel calls :func:`deliver_fixes` per trial)."""
+    for i in range(veh.shape[0]):
+        deliver_fixes(cp, i, t, dt, dirty, ch, veh, ship, vp, g)

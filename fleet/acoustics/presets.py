@@ -1,6 +1,6 @@
 """Presets for USBL systems and vehicle clocks, with their sources.
 
-USBL figures from the reference study's Table 1.1 (Ambler 2010; MODELS.md 4):
+USBL figures from the reference study's Table 1.1 (Ambler 2010; docs/models.md 4):
 accuracy as a fraction of slant range and the maximum range. A fraction f of
 range is modelled as range noise f x range and bearing noise f radians per
 axis, which gives a horizontal error of about f x range at the steep angles
@@ -8,7 +8,7 @@ of a deployment. The cone: Kongsberg HiPAP and iXblue GAPS cover the
 hemisphere below the ship; iXblue Posidonia II has a 60 degree opening angle
 (vendor manual), a 30 degree half-angle.
 
-Clock drift rates (MODELS.md 4): TCXO about 1 ppm; OCXO about 1 ms per week for
+Clock drift rates (docs/models.md 4): TCXO about 1 ppm; OCXO about 1 ms per week for
 a good one (1.65e-3 ppm); chip-scale atomic clock about 1 microsecond per day
 (1.16e-5 ppm).
 """

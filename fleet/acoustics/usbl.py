@@ -1,4 +1,4 @@
-"""USBL bearing measurement and the thesis sample-and-hold timing (MODELS.md 3.1).
+"""USBL bearing measurement and the thesis sample-and-hold timing (docs/models.md 3.1).
 
 Compiled helpers called per vehicle from the engine kernel. Angles in
 radians; ``depth_m`` positive down from the ship's transducer.
@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from fleet._jit import compiled
 
 
-@njit(inline="always", cache=True)
+@compiled
 def true_angle(offset_m: float, depth_m: float) -> float:
     """Angle from the vertical under the ship, atan(x / depth) (Eq. 3.3).
 
@@ -23,7 +23,7 @@ def true_angle(offset_m: float, depth_m: float) -> float:
     return math.atan2(offset_m, depth_m)
 
 
-@njit(inline="always", cache=True)
+@compiled
 def thesis_next_fix(t_s: float, depth_m: float, sound_speed_mps: float) -> float:
     """Next fix time after one taken at ``t_s``: the two-way travel time later."""
     return t_s + 2.0 * depth_m / sound_speed_mps

@@ -1,6 +1,6 @@
 # fleet's built-in default scenario: the reference study's basic kinematic
 # glider (Ambler 2010, section 3.1) with moderate current and bearing noise.
-schema_version: 1
+schema_version: 2
 name: default-basic-glider
 description: >
   One glider per trial dropped from a ship holding station above its target,
@@ -14,7 +14,7 @@ ocean:
   sound_speed_mps: 1500.0
   current:
     kind: white
-    sigma_mps: 0.1
+    sigma_m_per_sqrt_s: 0.1
 navigation:
   timing: thesis_hold
   bearing_sigma_deg: 0.4

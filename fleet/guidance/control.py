@@ -1,18 +1,32 @@
-"""Control laws of the reference study (MODELS.md 3.1, 3.2, 5).
+"""Control laws (the reference study's, and the caller's): ``Law`` and the compiled law.
 
-Compiled helpers called per vehicle and axis from the engine kernel.
+A new law that uses the inputs below (the filtered angle from the ship, the
+held fix, the vehicle's nominal dive rate) is a member of ``Law`` and a branch
+of :func:`command`; the schema and the kernel pick it up from here.
 """
 
 from __future__ import annotations
 
 import math
 
-from numba import njit
+from fleet._jit import compiled, optional
+from fleet.modes import ModeEnum
 
-from fleet.guidance import LAW_PROPORTIONAL_ANGLE
+
+class Law(ModeEnum):
+    none = 0, "no steering (tracking only)"
+    proportional_angle = (
+        1,
+        "lateral velocity = -K * alpha * nominal dive rate, alpha the (filtered) angle from the ship (Eq. 3.6)",
+    )
+    external = (
+        2,
+        "the caller's commands (fleet.engine.step(..., commands=...) or the multi-agent environment) set "
+        "the commanded lateral velocity each step, saturated by max_lateral_speed_mps",
+    )
 
 
-@njit(inline="always", cache=True)
+@compiled
 def low_pass(filtered: float, measured: float, kf: float) -> float:
     """First-order filter, Eq. 3.14: (1 - Kf) a_f + Kf a_m (Kf = 1: no filter)."""
     return (1.0 - kf) * filtered + kf * measured
@@ -23,18 +37,38 @@ def filter_coefficient(tau_s: float, dt_s: float) -> float:
     return dt_s / (tau_s + dt_s)
 
 
-@njit(inline="always", cache=True)
+@compiled
 def command(law: int, gain: float, angle_rad: float, ref_speed_mps: float) -> float:
-    """Commanded lateral velocity on one axis (m/s).
+    """Commanded lateral velocity on one axis from a built-in law (m/s).
 
     proportional_angle: -K * alpha * zdot_ref (Eq. 3.6); none: 0.
     """
-    if law == LAW_PROPORTIONAL_ANGLE:
+    if law == Law.proportional_angle:
         return -gain * angle_rad * ref_speed_mps
     return 0.0
 
 
-@njit(inline="always", cache=True)
+def _built_in(commands, i, j, law, gain, fx, fy, ref, damaged):
+    if damaged:
+        return 0.0, 0.0
+    return command(law, gain, fx, ref), command(law, gain, fy, ref)
+
+
+@optional(_built_in)
+def control(commands, i, j, law, gain, fx, fy, ref, damaged):
+    """Commanded lateral velocity (vx, vy) of vehicle j of trial i, before saturation (m/s).
+
+    A damaged vehicle no longer steers. ``commands`` (trials, vehicles, 2) or
+    None: the caller's velocities for vehicles whose law is ``external``.
+    """
+    if damaged:
+        return 0.0, 0.0
+    if law == Law.external:
+        return commands[i, j, 0], commands[i, j, 1]
+    return command(law, gain, fx, ref), command(law, gain, fy, ref)
+
+
+@compiled
 def saturate(vx: float, vy: float, vmax: float) -> tuple[float, float, float]:
     """Limit the horizontal speed's magnitude to ``vmax``; return (vx, vy, speed^2).
 

@@ -3,12 +3,15 @@
 Channels (JSON encoding; log times are simulation times in nanoseconds):
 
 * ``/tf`` (``foxglove.FrameTransforms``): at each time, the pose of every
-  logged vehicle, frame ``t<trial>/v<vehicle>``, and of the ship, frame
-  ``ship``, in the local metric frame ``world`` (x east, y north, z up, metres
-  from the target area; the sea surface is z = 0).
+  logged vehicle, frame ``t<trial>/v<vehicle>`` (its reference point, the
+  body's lowest point), and of each logged trial's ship at its simulated
+  position (wander and track), frame ``t<trial>/ship``, in the local metric
+  frame ``world`` (x east, y north, z up, metres from the target area; the sea
+  surface is z = 0).
 * ``/scene`` (``foxglove.SceneUpdate``): the seafloor as a triangle list, the
-  targets, a body per vehicle (frame-locked cylinder), the ship, and landed
-  landers as they land.
+  targets, each vehicle's own body mesh (frame-locked: the glider with its
+  fins, a lander frame with its legs folded), the ships, and each body as it
+  rests on the bottom (legs deployed) once it lands.
 * ``/acoustics`` (``foxglove.SceneUpdate``): every fix as a short-lived line
   from the ship to the vehicle (one update per time holds that time's fixes).
 * ``/log`` (``foxglove.Log``): one line per fix and per landing.
@@ -20,7 +23,8 @@ Channels (JSON encoding; log times are simulation times in nanoseconds):
 
 Messages are bundled per time (all vehicles' transforms, states and fixes in
 one message each), which keeps a 16-glider, 4000 s trial near 60,000
-messages.
+messages, and written as they are made, in time order (memory stays at the
+size of the recorded frames).
 
 The ``foxglove.*`` schemas are Foxglove's published JSON Schemas, shipped in
 ``fleet/io/schemas`` (see the README there).
@@ -43,8 +47,8 @@ FLOOR_CELLS = 48
 #: Lifetime of the ship-to-vehicle line drawn for a fix (s).
 PING_LINE_S = 1.0
 
-STATE_FIELDS = ("x_m", "y_m", "depth_m", "offset_x_m", "offset_y_m", "est_offset_x_m",
-                "est_offset_y_m", "fix_age_s", "dive_rate_mps", "cmd_vx_mps", "cmd_vy_mps")  # fmt: skip
+STATE_FIELDS = ("x_m", "y_m", "depth_m", "offset_x_m", "offset_y_m", "est_offset_x_m", "est_offset_y_m",
+                "fix_age_s", "dive_rate_mps", "cmd_vx_mps", "cmd_vy_mps", "ship_x_m", "ship_y_m")  # fmt: skip
 
 
 def _bundle_schema(title: str, description: str, head: dict, key: str, items: dict, required: list) -> dict:
@@ -72,7 +76,7 @@ VEHICLE_STATES_SCHEMA = _bundle_schema(
 )
 EVENTS_SCHEMA = _bundle_schema(
     "fleet.Events",
-    "Discrete events at one time: fixes delivered, landings, replies lost or collided.",
+    "Discrete events at one time: fixes delivered, landings, replies lost or garbled.",
     {"time_s": _NUM},
     "events",
     {"time_s": _NUM, "trial": _INT, "vehicle": _INT, "kind": _STR, "slant_range_m": _NUM,
@@ -126,6 +130,15 @@ def _cylinder(x, y, z, diameter, length, color) -> dict:
     }  # fmt: skip
 
 
+def _triangles(mesh, color, x=0.0, y=0.0, z=0.0) -> dict:
+    """A mesh as an indexed triangle list, its lowest point at (x, y, z)."""
+    v = np.asarray(mesh.vertices, dtype=float)
+    v = v - np.array([0.0, 0.0, v[:, 2].min()])
+    pts = [{"x": float(a), "y": float(b), "z": float(c)} for a, b, c in np.round(v, 5)]
+    return {"pose": _pose(x, y, z), "points": pts, "color": color, "colors": [],
+            "indices": [int(i) for i in np.asarray(mesh.faces).ravel()]}  # fmt: skip
+
+
 def _floor(scenario: Scenario, half_m: float) -> dict:
     """The seafloor as a triangle list: the bathymetry's mesh decimated to FLOOR_CELLS a side."""
     from fleet.ocean.seafloor import Heightfield, build_heightfield
@@ -140,116 +153,149 @@ def _floor(scenario: Scenario, half_m: float) -> dict:
     return {"pose": _pose(), "points": pts, "color": _color(0.55, 0.45, 0.3, 0.9), "colors": [], "indices": []}
 
 
+#: body colours by group (cycled)
+PALETTE = ((1.0, 0.6, 0.0), (0.2, 0.6, 1.0), (0.8, 0.3, 0.8), (0.3, 0.8, 0.4), (0.9, 0.9, 0.2))
+
+
+class _Out:
+    """Messages to an MCAP writer, registered channel by channel, counted."""
+
+    TOPIC_SCHEMA = {"/tf": "foxglove.FrameTransforms", "/scene": "foxglove.SceneUpdate",
+                    "/acoustics": "foxglove.SceneUpdate", "/log": "foxglove.Log", "/events": "fleet.Events"}  # fmt: skip
+
+    def __init__(self, f):
+        from mcap.writer import CompressionType, Writer
+
+        from fleet import __version__
+
+        self.w = Writer(f, compression=CompressionType.ZSTD)
+        self.w.start(profile="", library=f"fleet {__version__}")
+        self.schemas = {
+            f"foxglove.{n}": self.w.register_schema(name=f"foxglove.{n}", encoding="jsonschema",
+                                                    data=json.dumps(foxglove_schema(n)).encode())
+            for n in FOXGLOVE
+        }  # fmt: skip
+        for sch in (VEHICLE_STATES_SCHEMA, EVENTS_SCHEMA):
+            self.schemas[sch["title"]] = self.w.register_schema(name=sch["title"], encoding="jsonschema",
+                                                                data=json.dumps(sch).encode())  # fmt: skip
+        self.channels: dict[str, int] = {}
+        self.counts: dict[str, int] = {}
+
+    def add(self, t_s: float, topic: str, payload: dict) -> None:
+        if topic not in self.channels:
+            sid = self.schemas[self.TOPIC_SCHEMA.get(topic, "fleet.VehicleStates")]
+            self.channels[topic] = self.w.register_channel(topic=topic, message_encoding="json", schema_id=sid)
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+        ns = int(round(t_s * 1e9))
+        self.w.add_message(channel_id=self.channels[topic], log_time=ns, publish_time=ns,
+                           data=json.dumps(payload).encode(), sequence=self.counts[topic])  # fmt: skip
+
+
+def _transform(t_s: float, child: str, x: float, y: float, z: float) -> dict:
+    return {"timestamp": _stamp(t_s), "parent_frame_id": "world", "child_frame_id": child,
+            "translation": {"x": x, "y": y, "z": z}, "rotation": IDENTITY}  # fmt: skip
+
+
 def write_mcap(path: str | Path, scenario: Scenario, trajectories, events) -> dict:
-    """Write ``trajectories`` and ``events`` (from :class:`fleet.io.record.Recorder`).
+    """Write ``trajectories`` and ``events`` (from :class:`fleet.io.record.Recorder`), in time order.
 
     Returns counts of messages per topic.
     """
-    from mcap.writer import CompressionType, Writer
-
-    from fleet import __version__
-
-    msgs: list[tuple[int, int, str, dict]] = []  # (log_time_ns, order, topic, payload)
-
-    def add(t_s: float, topic: str, payload: dict) -> None:
-        msgs.append((int(round(t_s * 1e9)), len(msgs), topic, payload))
-
-    from fleet.deployment import build_plan, ship_position
+    from fleet.deployment import build_plan
+    from fleet.params import build_meshes
 
     plan = build_plan(scenario)
     depth = scenario.ocean.depth_m
+    meshes = build_meshes(scenario)
     extent = float(np.nanmax(np.abs(trajectories[["x_m", "y_m"]].to_numpy()))) if len(trajectories) else 0.0
     half = max(50.0, 1.2 * extent, 1.2 * float(np.max(np.abs(plan.target_m))))
     keys = trajectories[["trial", "vehicle"]].drop_duplicates().to_numpy()
     frame = {(int(t), int(v)): f"t{int(t)}/v{int(v)}" for t, v in keys}
+    trials = sorted({int(t) for t, _ in keys})
+    group_of = np.repeat(np.arange(len(scenario.fleet)), [g.count for g in scenario.fleet.values()])
+    colour = lambda v: _color(*PALETTE[int(group_of[v]) % len(PALETTE)])  # noqa: E731
+    with open(path, "wb") as f:
+        out = _Out(f)
+        first = trajectories.sort_values("time_s", kind="stable").drop_duplicates("trial")
+        ship0 = {int(r.trial): (float(r.ship_x_m), float(r.ship_y_m)) for r in first.itertuples()}
+        out.add(0.0, "/tf", {"transforms": [_transform(0.0, f"t{t}/ship", *ship0.get(t, (0.0, 0.0)), 0.0)
+                                            for t in trials]})  # fmt: skip
+        scene = [
+            _entity(0.0, "world", "seafloor", triangles=[_floor(scenario, half)]),
+            _entity(0.0, "world", "targets", cylinders=[
+                _cylinder(tx, ty, -depth + 0.5, 2 * scenario.scoring.tolerance_m, 1.0, _color(0.1, 0.8, 0.2, 0.5))
+                for tx, ty in np.unique(plan.target_m, axis=0)]),
+        ]  # fmt: skip
+        for t in trials:
+            scene.append(_entity(0.0, f"t{t}/ship", f"ship-t{t}", locked=True, cubes=[
+                {"pose": _pose(0, 0, 2.0), "size": {"x": 60.0, "y": 12.0, "z": 4.0}, "color": _color(0.8, 0.8, 0.85)}]))  # fmt: skip
+        for (_, v), fr in frame.items():
+            body = meshes.meshes[meshes.folded[v]]
+            scene.append(_entity(0.0, fr, f"body-{fr}", locked=True, triangles=[_triangles(body, colour(v))]))
+        out.add(0.0, "/scene", {"deletions": [], "entities": scene})
+        _write_steps(out, trajectories, events, frame, meshes, colour)
+        out.w.finish()
+    return out.counts
 
-    # t = 0: the static scene, the ship's frame
-    add(0.0, "/tf", {"transforms": [{"timestamp": _stamp(0.0), "parent_frame_id": "world", "child_frame_id": "ship",
-                     "translation": {"x": 0.0, "y": 0.0, "z": 0.0}, "rotation": IDENTITY}]})  # fmt: skip
-    scene = [
-        _entity(0.0, "world", "seafloor", triangles=[_floor(scenario, half)]),
-        _entity(0.0, "world", "targets", cylinders=[
-            _cylinder(tx, ty, -depth + 0.5, 2 * scenario.scoring.tolerance_m, 1.0, _color(0.1, 0.8, 0.2, 0.5))
-            for tx, ty in np.unique(plan.target_m, axis=0)]),
-        _entity(0.0, "ship", "ship", cubes=[{"pose": _pose(0, 0, 2.0), "size": {"x": 60.0, "y": 12.0, "z": 4.0}, "color": _color(0.8, 0.8, 0.85)}]),
-    ]  # fmt: skip
-    for fr in frame.values():
-        scene.append(_entity(0.0, fr, f"body-{fr}", locked=True,
-                             cylinders=[_cylinder(0, 0, 0, 0.127, 0.7772, _color(1.0, 0.6, 0.0))]))  # fmt: skip
-    add(0.0, "/scene", {"deletions": [], "entities": scene})
 
+def _write_steps(out: _Out, trajectories, events, frame: dict, meshes, colour) -> None:
+    """Every time's transforms and states, then its events, merged in time order."""
     traj = trajectories.sort_values(["time_s", "trial", "vehicle"], kind="stable")
     cols = {c: traj[c].tolist() for c in ("time_s", "trial", "vehicle", "group", *STATE_FIELDS)}
     times = traj["time_s"].to_numpy()
     starts = np.flatnonzero(np.r_[True, times[1:] != times[:-1]]).tolist() + [len(times)]
+    ev_rows = events.sort_values(["time_s", "trial", "vehicle"], kind="stable").to_dict("records")
+    ev_times = [e["time_s"] for e in ev_rows]
+    ship: dict[int, tuple[float, float]] = {}
+    e = 0
     for a, b in zip(starts[:-1], starts[1:], strict=True):
         t_s = cols["time_s"][a]
+        while e < len(ev_rows) and ev_times[e] < t_s:
+            e = _write_events(out, ev_rows, e, frame, ship, meshes, colour)
         tfs, by_trial = [], {}
         for r in range(a, b):
             trial, veh = cols["trial"][r], cols["vehicle"][r]
-            tfs.append({"timestamp": _stamp(t_s), "parent_frame_id": "world",
-                        "child_frame_id": frame[(trial, veh)],
-                        "translation": {"x": cols["x_m"][r], "y": cols["y_m"][r], "z": -cols["depth_m"][r]},
-                        "rotation": IDENTITY})  # fmt: skip
+            tfs.append(_transform(t_s, frame[(trial, veh)], cols["x_m"][r], cols["y_m"][r], -cols["depth_m"][r]))
             state = {"vehicle": veh, "group": cols["group"][r]}
             for k in STATE_FIELDS:
                 val = cols[k][r]
                 state[k] = None if val != val else val  # JSON has no NaN
             by_trial.setdefault(trial, []).append(state)
-        sx, sy = ship_position(plan.track_m, plan.track_s, t_s)  # the planned track
-        tfs.append({"timestamp": _stamp(t_s), "parent_frame_id": "world", "child_frame_id": "ship",
-                    "translation": {"x": float(sx), "y": float(sy), "z": 0.0}, "rotation": IDENTITY})  # fmt: skip
-        add(t_s, "/tf", {"transforms": tfs})
+            ship[trial] = (cols["ship_x_m"][r], cols["ship_y_m"][r])
+        tfs += [_transform(t_s, f"t{trial}/ship", *ship[trial], 0.0) for trial in by_trial]
+        out.add(t_s, "/tf", {"transforms": tfs})
         for trial, vehicles in by_trial.items():
-            add(t_s, f"/t{trial}/state", {"time_s": t_s, "trial": trial, "vehicles": vehicles})
-    ev_rows = events.sort_values(["time_s", "trial", "vehicle"], kind="stable").to_dict("records")
-    for k, e in enumerate(ev_rows):
-        t_s = e["time_s"]
-        if k == 0 or t_s != ev_rows[k - 1]["time_s"]:
-            pings, bundle = [], []
-        fr = frame[(e["trial"], e["vehicle"])]
-        bundle.append(e)
-        if e["kind"] == "fix":
-            text = f"fix {fr}: slant range {e['slant_range_m']:.1f} m"
-            pings.append(_entity(t_s, "world", f"ping-{fr}", PING_LINE_S, lines=[
-                _line([(*ship_position(plan.track_m, plan.track_s, t_s), 0.0),
-                       (e["x_m"], e["y_m"], -e["depth_m"])], _color(0.2, 0.7, 1.0))]))  # fmt: skip
-        elif e["kind"] == "landing":
-            text = f"landing {fr}: offset ({e['x_m']:.2f}, {e['y_m']:.2f}) m"
-            add(t_s, "/scene", {"deletions": [], "entities": [_entity(
-                t_s, "world", f"landed-{fr}",
-                cylinders=[_cylinder(e["x_m"], e["y_m"], -depth + 0.4, 0.5, 0.8, _color(1.0, 0.2, 0.2))])]})  # fmt: skip
-        else:  # a reply lost or garbled
-            text = f"reply {e['kind']} {fr}: slant range {e['slant_range_m']:.1f} m"
-        level = 2 if e["kind"] in ("fix", "landing") else 3  # INFO, or WARNING
-        add(t_s, "/log", {"timestamp": _stamp(t_s), "level": level, "message": text, "name": "fleet",
-                          "file": "", "line": 0})  # fmt: skip
-        if k + 1 == len(ev_rows) or ev_rows[k + 1]["time_s"] != t_s:  # last event at t_s
-            add(t_s, "/events", {"time_s": t_s, "events": bundle})
-            if pings:
-                add(t_s, "/acoustics", {"deletions": [], "entities": pings})
+            out.add(t_s, f"/t{trial}/state", {"time_s": t_s, "trial": trial, "vehicles": vehicles})
+    while e < len(ev_rows):
+        e = _write_events(out, ev_rows, e, frame, ship, meshes, colour)
 
-    msgs.sort(key=lambda m: (m[0], m[1]))
-    counts: dict[str, int] = {}
-    with open(path, "wb") as f:
-        w = Writer(f, compression=CompressionType.ZSTD)
-        w.start(profile="", library=f"fleet {__version__}")
-        schema_ids = {
-            f"foxglove.{n}": w.register_schema(name=f"foxglove.{n}", encoding="jsonschema",
-                                               data=json.dumps(foxglove_schema(n)).encode())
-            for n in FOXGLOVE
-        }  # fmt: skip
-        for s in (VEHICLE_STATES_SCHEMA, EVENTS_SCHEMA):
-            schema_ids[s["title"]] = w.register_schema(name=s["title"], encoding="jsonschema", data=json.dumps(s).encode())
-        topic_schema = {"/tf": "foxglove.FrameTransforms", "/scene": "foxglove.SceneUpdate",
-                        "/acoustics": "foxglove.SceneUpdate", "/log": "foxglove.Log", "/events": "fleet.Events"}  # fmt: skip
-        channels: dict[str, int] = {}
-        for log_time, _, topic, payload in msgs:
-            if topic not in channels:
-                sid = schema_ids[topic_schema.get(topic, "fleet.VehicleStates")]
-                channels[topic] = w.register_channel(topic=topic, message_encoding="json", schema_id=sid)
-            counts[topic] = counts.get(topic, 0) + 1
-            w.add_message(channel_id=channels[topic], log_time=log_time, publish_time=log_time,
-                          data=json.dumps(payload).encode(), sequence=counts[topic])  # fmt: skip
-        w.finish()
-    return counts
+
+def _write_events(out: _Out, ev_rows: list, e: int, frame: dict, ship: dict, meshes, colour) -> int:
+    """The events at ev_rows[e]'s time: log lines, ping lines, landed bodies, one bundle. Returns the next index."""
+    t_s = ev_rows[e]["time_s"]
+    bundle, pings = [], []
+    while e < len(ev_rows) and ev_rows[e]["time_s"] == t_s:
+        ev = ev_rows[e]
+        fr = frame[(ev["trial"], ev["vehicle"])]
+        bundle.append(ev)
+        if ev["kind"] == "fix":
+            text = f"fix {fr}: slant range {ev['slant_range_m']:.1f} m"
+            sx, sy = ship.get(ev["trial"], (0.0, 0.0))
+            pings.append(_entity(t_s, "world", f"ping-{fr}", PING_LINE_S, lines=[
+                _line([(sx, sy, 0.0), (ev["x_m"], ev["y_m"], -ev["depth_m"])], _color(0.2, 0.7, 1.0))]))  # fmt: skip
+        elif ev["kind"] == "landing":
+            text = f"landing {fr}: offset ({ev['x_m']:.2f}, {ev['y_m']:.2f}) m"
+            rest = meshes.meshes[meshes.deployed[ev["vehicle"]]]
+            out.add(t_s, "/scene", {"deletions": [{"timestamp": _stamp(t_s), "type": 0, "id": f"body-{fr}"}],
+                                    "entities": [_entity(t_s, "world", f"landed-{fr}", triangles=[
+                                        _triangles(rest, colour(ev["vehicle"]), ev["x_m"], ev["y_m"], -ev["depth_m"])])]})  # fmt: skip
+        else:  # a reply lost or garbled
+            text = f"reply {ev['kind']} {fr}: slant range {ev['slant_range_m']:.1f} m"
+        level = 2 if ev["kind"] in ("fix", "landing") else 3  # INFO, or WARNING
+        out.add(t_s, "/log", {"timestamp": _stamp(t_s), "level": level, "message": text, "name": "fleet",
+                              "file": "", "line": 0})  # fmt: skip
+        e += 1
+    out.add(t_s, "/events", {"time_s": t_s, "events": bundle})
+    if pings:
+        out.add(t_s, "/acoustics", {"deletions": [], "entities": pings})
+    return e

@@ -137,7 +137,7 @@ def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s
 
     Top: the whole descent; bottom: the ``zoom_s`` seconds before the first
     landing (when the most vehicles share the channel), where single pings can
-    be told apart. Lost or collided replies are marked.
+    be told apart. Lost or garbled replies are marked.
     """
     plt = _plt()
     trial = sorted(events["trial"].unique())[0]
@@ -147,7 +147,7 @@ def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s
     landings = ev.loc[ev["kind"] == "landing", "time_s"]
     zoom_end = float(landings.min()) if len(landings) else end
     fig, axes = plt.subplots(2, 1, figsize=(10, 2.5 + 0.5 * len(vehicles)), constrained_layout=True)
-    styles = {"lost": ("x", "tab:red", "reply lost"), "collided": ("x", "tab:purple", "replies collided"),
+    styles = {"lost": ("x", "tab:red", "reply lost"), "garbled": ("x", "tab:purple", "replies garbled"),
               "landing": ("v", "k", "landing")}  # fmt: skip
     fixes = ev[ev["kind"] == "fix"]
     for ax, (lo, hi) in zip(axes, ((0.0, end), (max(0.0, zoom_end - zoom_s), zoom_end)), strict=True):

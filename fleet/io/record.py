@@ -7,53 +7,76 @@ Frames (pandas, built once at the end):
   ``x_m``, ``y_m``, ``depth_m`` (true position relative to the target; x east,
   y north, depth down; x and y in the local frame), ``offset_x_m``,
   ``offset_y_m`` (true offset from the vehicle's target), ``est_offset_x_m``,
-  ``est_offset_y_m`` (the offset the vehicle believes from its held fix),
+  ``est_offset_y_m`` (the held fix: the offset from the target it measured),
   ``fix_age_s`` (time since the held fix's validity),
-  ``dive_rate_mps``, ``cmd_vx_mps``, ``cmd_vy_mps``.
+  ``dive_rate_mps``, ``cmd_vx_mps``, ``cmd_vy_mps``, ``ship_x_m``, ``ship_y_m``
+  (the ship's simulated position).
 * ``events``: ``time_s``, ``trial``, ``vehicle``, ``kind`` (``fix`` or
   ``landing``), ``slant_range_m``, ``x_m``, ``y_m``, ``depth_m`` (where the
-  vehicle was at that time); ``lost`` and ``collided`` replies are stamped with
+  vehicle was at that time); ``lost`` and ``garbled`` replies are stamped with
   the end of the step in which the ship gave up on them.
+
+The recorder copies only these fields, of the logged trials only, at each step
+(a few kilobytes per step for a trial of 32 vehicles), never whole states.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
-from fleet.state import FALLING, LANDED, FleetState
+from fleet.state import FALLING, LANDED, FleetState, held_fix
+
+#: (name in the recording, how it is read from the state's records)
+FIELDS = {
+    "pos_m": lambda s: s.vehicles.pos_m,
+    "depth_m": lambda s: s.vehicles.depth_m,
+    "fix_off_m": lambda s: s.vehicles.fix_off_m,
+    "fix_ship_m": lambda s: s.vehicles.fix_ship_m,
+    "fix_depth_m": lambda s: s.vehicles.fix_depth_m,
+    "meas_rad": lambda s: s.vehicles.meas_rad,
+    "fix_valid_s": lambda s: s.vehicles.fix_valid_s,
+    "vel_mps": lambda s: s.vehicles.vel_mps,
+    "dive_mps": lambda s: s.vehicles.dive_mps,
+    "fixes": lambda s: s.vehicles.fixes,
+    "last_fix_s": lambda s: s.vehicles.last_fix_s,
+    "status": lambda s: s.vehicles.status,
+    "landing_time_s": lambda s: s.vehicles.landing_time_s,
+    "lost": lambda s: s.channel.vehicle["lost"] if s.channel is not None else np.zeros(s.trials_shape, np.int64),
+    "garbled": lambda s: s.channel.vehicle["garbled"] if s.channel is not None else np.zeros(s.trials_shape, np.int64),
+    "ship_m": lambda s: s.ship.pos_m,
+}
 
 
 @dataclass
 class Recorder:
-    """Collects snapshots (implements :class:`fleet.engine.Sink`).
+    """Records the logged trials step by step (implements :class:`fleet.engine.Sink`).
 
-    Blocks may be recorded concurrently (one per worker thread); snapshots are
-    kept apart by the block's first logged trial.
+    Blocks may be recorded concurrently (one per worker thread); recordings
+    are kept apart by the block's first logged trial.
     """
 
     group_names: tuple[str, ...]
     group_index: np.ndarray
     target_m: np.ndarray  # (v, 2)
-    thesis_timing: bool  # the held quantity is the angle from the ship, not a fix offset
-    _blocks: dict[int, tuple[np.ndarray, list[float], list[FleetState]]] = field(default_factory=dict)
+    thesis_hold: bool  # fixes are the study's angles from the ship (see fleet.state.held_fix)
+    _blocks: dict[int, tuple[np.ndarray, list[float], dict[str, list]]] = field(default_factory=dict)
 
-    def snapshot(self, time_s: float, trials: np.ndarray, state: FleetState) -> None:
+    def record(self, time_s: float, trials: np.ndarray, state: FleetState, rows: np.ndarray) -> None:
         key = int(trials[0])
         if key not in self._blocks:
-            self._blocks[key] = (np.asarray(trials), [], [])
-        _, times, snaps = self._blocks[key]
+            self._blocks[key] = (np.asarray(trials), [], {name: [] for name in FIELDS})
+        _, times, cols = self._blocks[key]
         times.append(time_s)
-        snaps.append(state)
+        for name, read in FIELDS.items():
+            cols[name].append(read(state)[rows])  # fancy indexing: a copy of the logged rows only
 
     def _parts(self):
-        names = ("pos_m", "depth_m", "fix_off_m", "fix_valid_s", "meas_rad", "vel_mps", "dive_mps",
-                 "fixes", "last_fix_s", "status", "landing_time_s", "lost", "collided",
-                 "prev_ship_m")  # fmt: skip
         for key in sorted(self._blocks):
-            trials, times, snaps = self._blocks[key]
-            yield trials, np.asarray(times), {n: np.stack([getattr(s, n) for s in snaps]) for n in names}
+            trials, times, cols = self._blocks[key]
+            yield trials, np.asarray(times), {n: np.stack(c) for n, c in cols.items()}
 
     def frames(self):
         """Return (trajectories, events) DataFrames."""
@@ -77,10 +100,8 @@ class Recorder:
         landed_now = keep & (status == LANDED)
         t[landed_now] = a["landing_time_s"][landed_now]
         offset = a["pos_m"] - self.target_m
-        if self.thesis_timing:  # where the held angle puts the vehicle, less its target
-            est = a["prev_ship_m"][:, :, None, :] + np.tan(a["meas_rad"]) * a["depth_m"][..., None] - self.target_m
-        else:
-            est = a["fix_off_m"]
+        est = held_fix(SimpleNamespace(**a), self.target_m, self.thesis_hold)
+        ship = np.broadcast_to(a["ship_m"][:, :, None, :], a["pos_m"].shape)
         age = np.where(a["fixes"] > 0, t - a["fix_valid_s"], np.nan)
         idx = np.nonzero(keep)
         names = np.asarray(self.group_names, dtype=object)
@@ -100,6 +121,8 @@ class Recorder:
             "dive_rate_mps": a["dive_mps"][idx],
             "cmd_vx_mps": a["vel_mps"][..., 0][idx],
             "cmd_vy_mps": a["vel_mps"][..., 1][idx],
+            "ship_x_m": ship[..., 0][idx],
+            "ship_y_m": ship[..., 1][idx],
         })  # fmt: skip
         return frame.sort_values(["trial", "vehicle", "time_s"], kind="stable", ignore_index=True)
 
@@ -115,13 +138,13 @@ class Recorder:
         lost = np.zeros_like(new_fix)
         lost[1:] = a["lost"][1:] > a["lost"][:-1]
         garbled = np.zeros_like(new_fix)
-        garbled[1:] = a["collided"][1:] > a["collided"][:-1]
+        garbled[1:] = a["garbled"][1:] > a["garbled"][:-1]
         out = []
         for kind, mask, when, at in (
             ("fix", new_fix, a["last_fix_s"], -1),  # a fix arrives at its time, in the step before
             ("landing", landed, a["landing_time_s"], 0),
             ("lost", lost, stamp, 0),
-            ("collided", garbled, stamp, 0),
+            ("garbled", garbled, stamp, 0),
         ):
             k, i, j = np.nonzero(mask)
             ka = k + at

@@ -13,18 +13,106 @@
   correlation falls off with separation over L;
 * profile: a mean current interpolated in depth from a table.
 
-Compiled helpers are called per vehicle from the engine's step.
+Compiled helpers are called per vehicle from the engine's step. The kernel
+receives the shared field's parameters and state, and the profile, as records
+that are None when the scenario does not use them (compiled away).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+
+from fleet._jit import compiled, optional
+from fleet._random import normal
+from fleet.modes import ModeEnum
 
 
-@njit(inline="always", cache=True)
+class CurrentKind(ModeEnum):
+    white = (
+        0,
+        "independent white-noise lateral velocity per vehicle and axis, the reference study's process noise "
+        "(Eq. 3.5); its strength is a diffusion strength (m/sqrt(s)): the position increment per step is "
+        "sigma * sqrt(dt) * N(0, 1). Idealised: no current persists from one step to the next",
+    )
+    ou = (
+        1,
+        "a current that belongs to the water, shared by every vehicle of a trial: an Ornstein-Uhlenbeck "
+        "process in time whose correlation falls off with separation (random Fourier field)",
+    )
+    profile = 2, "a mean current that varies with depth, from a table"
+
+
+class OuParams(NamedTuple):
+    """The shared field's strength: standard deviation per axis (m/s) and correlation time (s)."""
+
+    sigma_mps: float
+    tau_s: float
+
+
+class Water(NamedTuple):
+    """The shared field of each trial: wave vectors (n, M, 3), phases (n, M), OU amplitudes (n, M, 2)."""
+
+    k: np.ndarray
+    phase: np.ndarray
+    amp: np.ndarray
+
+
+class Profile(NamedTuple):
+    """A mean current table: depths (P,) increasing, east and north components (P,) (m, m/s)."""
+
+    depths_m: np.ndarray
+    east_mps: np.ndarray
+    north_mps: np.ndarray
+
+
+def _still(ou, i, dt, water, g):
+    return
+
+
+@optional(_still)
+def move_water(ou, i, dt, water, g):
+    """The shared field's modes of trial i evolve over dt (Ornstein-Uhlenbeck, exact in dt)."""
+    ea = math.exp(-dt / ou.tau_s)
+    eb = ou.sigma_mps * math.sqrt(1.0 - ea * ea)
+    amp = water.amp
+    for q in range(amp.shape[1]):
+        amp[i, q, 0] = ea * amp[i, q, 0] + eb * normal(g)
+        amp[i, q, 1] = ea * amp[i, q, 1] + eb * normal(g)
+
+
+def _no_profile(profile, d):
+    return 0.0, 0.0, False
+
+
+@optional(_no_profile)
+def _profile_part(profile, d):
+    pu, pv = profile_velocity(profile.depths_m, profile.east_mps, profile.north_mps, d)
+    return pu, pv, True
+
+
+def _no_field(water, profile, i, x, y, d):
+    return _profile_part(profile, d)
+
+
+@optional(_no_field)
+def drift_velocity(water, profile, i, x, y, d):
+    """The water's own velocity (east, north) at (x, y, depth d) in trial i (m/s), and whether it moves.
+
+    The third value is a constant of the compiled kernel: False when the
+    scenario has neither the shared field nor a profile.
+    """
+    cu, cv = field_velocity(water.k, water.phase, water.amp, i, x, y, d)
+    pu, pv, with_profile = _profile_part(profile, d)
+    if with_profile:
+        cu += pu
+        cv += pv
+    return cu, cv, True
+
+
+@compiled
 def field_velocity(kvec, phase, amp, i, x, y, d):
     """The shared field's velocity (u east, v north) in trial i at (x, y, depth d)."""
     m = phase.shape[1]
@@ -38,7 +126,7 @@ def field_velocity(kvec, phase, amp, i, x, y, d):
     return u * norm, v * norm
 
 
-@njit(inline="always", cache=True)
+@compiled
 def profile_velocity(depths, east, north, d):
     """The table's current at depth d (linear, held beyond the ends)."""
     n = depths.shape[0]

@@ -25,9 +25,29 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+
+from fleet._jit import compiled
+from fleet.modes import ModeEnum
+
+
+class SeafloorKind(ModeEnum):
+    flat = 0, "the nominal depth everywhere"
+    plane = 1, "a slope of slope_deg descending towards azimuth_deg"
+    fractal = 2, "a seeded Gaussian random field (rms_height_m, correlation_length_m)"
+    grid = 3, "heights above the nominal depth from a .npy or .csv file"
+    mesh = 4, "a surface mesh file (STL, PLY, OBJ, GLB; z up, metres, z = 0 at the sea surface)"
+
+
+class Floor(NamedTuple):
+    """The heightfield the kernel queries: ``depth_m[iy, ix]`` at (x0 + ix dx, y0 + iy dx)."""
+
+    depth_m: np.ndarray
+    x0: float
+    y0: float
+    dx: float
 
 
 @dataclass(frozen=True)
@@ -51,6 +71,17 @@ class Heightfield:
         gy = (self.depth_at(x, y + h) - self.depth_at(x, y - h)) / (2 * h)
         return np.degrees(np.arctan(np.hypot(gx, gy)))
 
+    def record(self) -> Floor:
+        """The compiled kernel's view of this heightfield."""
+        return Floor(np.ascontiguousarray(self.depth_m, dtype=np.float64), float(self.x0), float(self.y0),
+                     float(self.dx))  # fmt: skip
+
+    def max_gradient(self) -> float:
+        """An upper bound of the surface's gradient (dimensionless: metres per metre)."""
+        gx = np.abs(np.diff(self.depth_m, axis=1)).max(initial=0.0) / self.dx
+        gy = np.abs(np.diff(self.depth_m, axis=0)).max(initial=0.0) / self.dx
+        return float(math.hypot(gx, gy))
+
     def to_mesh(self, max_cells: int = 128):
         """A trimesh.Trimesh of the surface (z up, z = -depth), decimated to max_cells per side."""
         import trimesh
@@ -70,12 +101,13 @@ class Heightfield:
         return trimesh.Trimesh(verts, faces, process=False)
 
 
-@njit(inline="always", cache=True)
-def floor_depth(grid, geo, x, y):
-    """Compiled bilinear seafloor depth at one point; geo = (x0, y0, dx)."""
+@compiled
+def floor_depth(floor, x, y):
+    """Compiled bilinear seafloor depth at one point of a :class:`Floor` (clamped to the grid's edge)."""
+    grid = floor.depth_m
     ny, nx = grid.shape
-    fx = min(max((x - geo[0]) / geo[2], 0.0), nx - 1.000001)
-    fy = min(max((y - geo[1]) / geo[2], 0.0), ny - 1.000001)
+    fx = min(max((x - floor.x0) / floor.dx, 0.0), nx - 1.000001)
+    fy = min(max((y - floor.y0) / floor.dx, 0.0), ny - 1.000001)
     ix = int(fx)
     iy = int(fy)
     tx = fx - ix
@@ -101,14 +133,14 @@ def _grid_axes(extent_m: float, resolution_m: float) -> tuple[np.ndarray, float]
 
 def build_heightfield(floor, depth_m: float) -> Heightfield | None:
     """The heightfield of ``ocean.seafloor`` (None for a flat floor)."""
-    if floor.kind == "flat":
+    if floor.kind == SeafloorKind.flat.name:
         return None
-    if floor.kind in ("grid", "mesh"):
+    if floor.kind in (SeafloorKind.grid.name, SeafloorKind.mesh.name):
         return _from_file(floor.kind, str(floor.file), float(floor.spacing_m), tuple(floor.origin_m),
                           float(depth_m), Path(floor.file).stat().st_mtime_ns)  # fmt: skip
     axis, dx = _grid_axes(floor.extent_m, floor.resolution_m)
     gx, gy = np.meshgrid(axis, axis)
-    if floor.kind == "plane":
+    if floor.kind == SeafloorKind.plane.name:
         az = math.radians(floor.azimuth_deg)
         along = gx * math.sin(az) + gy * math.cos(az)  # distance towards the azimuth
         depth = depth_m + math.tan(math.radians(floor.slope_deg)) * along
@@ -126,7 +158,7 @@ def build_heightfield(floor, depth_m: float) -> Heightfield | None:
 
 @lru_cache(maxsize=8)
 def _from_file(kind, path, spacing, origin, depth_m, _mtime) -> Heightfield:
-    if kind == "grid":
+    if kind == SeafloorKind.grid.name:
         heights = load_grid(path)
         return Heightfield(origin[0], origin[1], spacing, np.ascontiguousarray(depth_m - heights))
     mesh = load_mesh(path)

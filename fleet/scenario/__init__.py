@@ -3,20 +3,25 @@
 from __future__ import annotations
 
 import hashlib
+import json
+import typing
 from pathlib import Path
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from fleet.scenario.schema import SCHEMA_VERSION, Scenario
+from fleet.scenario.migrate import SchemaMigrationWarning, migrate_scenario, renamed
+from fleet.scenario.schema import FILE_MARK, SCHEMA_VERSION, Scenario
 from fleet.scenario.yamlio import InputError, apply_overrides, locate, read_yaml
 
 __all__ = [
     "SCHEMA_VERSION",
     "InputError",
     "Scenario",
+    "SchemaMigrationWarning",
     "load_scenario",
     "validate_data",
+    "scenario_content",
     "scenario_sha256",
     "format_validation_error",
 ]
@@ -39,6 +44,8 @@ def format_validation_error(
     loc = tuple(err["loc"])
     field = ".".join(str(p) for p in loc) or "(root)"
     msg = _FRIENDLY.get(err["type"], err["msg"])
+    if err["type"] == "extra_forbidden" and renamed(loc):
+        msg += f" (renamed to {renamed(loc)} in schema_version 2)"
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]
     if err["type"] not in ("missing", "extra_forbidden") and "input" in err:
@@ -84,10 +91,43 @@ def load_scenario(
     """
     source = str(path)
     data, lines = read_yaml(path)
+    data, lines = migrate_scenario(data, lines, source)
     data, touched = apply_overrides(data, overrides, source)
     return validate_data(Scenario, data, source, lines, touched, base_dir=Path(path).parent)
 
 
+def _names_a_file(info) -> bool:
+    def marked(annotation) -> bool:
+        if FILE_MARK in getattr(annotation, "__metadata__", ()):
+            return True
+        return any(marked(a) for a in typing.get_args(annotation))
+
+    return FILE_MARK in info.metadata or marked(info.annotation)
+
+
+def scenario_content(value: Any) -> Any:
+    """The scenario as plain data, each file it names replaced by ``sha256:`` of the file's bytes.
+
+    Two scenarios with the same content are the same scenario wherever their
+    files lie (sweep cell keys, ``scenario_sha256``).
+    """
+    if isinstance(value, BaseModel):
+        out = {}
+        for name, info in type(value).model_fields.items():
+            item = getattr(value, name)
+            if item is not None and _names_a_file(info):
+                out[name] = "sha256:" + hashlib.sha256(Path(item).read_bytes()).hexdigest()
+            else:
+                out[name] = scenario_content(item)
+        return out
+    if isinstance(value, (list, tuple)):
+        return [scenario_content(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): scenario_content(v) for k, v in value.items()}
+    return value
+
+
 def scenario_sha256(scenario: Scenario) -> str:
-    """SHA-256 of the validated scenario's canonical JSON (after overrides)."""
-    return hashlib.sha256(scenario.model_dump_json().encode()).hexdigest()
+    """SHA-256 of the validated scenario's content (after overrides; files by their bytes)."""
+    text = json.dumps(scenario_content(scenario), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()

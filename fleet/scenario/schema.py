@@ -21,8 +21,15 @@ from pydantic import (
 )
 
 from fleet import constants as C
+from fleet.acoustics.channel import Scheduler, Timing
+from fleet.collisions import Outcome
+from fleet.guidance.control import Law
+from fleet.ocean.currents import CurrentKind
+from fleet.ocean.seafloor import SeafloorKind
+from fleet.vehicles.bodies import BodyKind
+from fleet.vehicles.kinematic import Model
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 
 class _Strict(BaseModel):
@@ -52,7 +59,7 @@ class TimeConfig(_Strict):
     )
 
 
-CurrentKind = Literal["white", "ou", "profile"]
+CurrentName = CurrentKind.literal()
 
 
 class OuCurrentConfig(_Strict):
@@ -81,16 +88,8 @@ class ProfileCurrentConfig(_Strict):
 
 
 class CurrentConfig(_Strict):
-    kind: CurrentKind | list[CurrentKind] = Field(
-        "white",
-        description=(
-            "Current model, or a list of them added together. 'white': independent "
-            "white-noise lateral velocity per vehicle and axis, the reference study's "
-            "process noise (Eq. 3.5). 'ou': a current that belongs to the water, shared "
-            "by every vehicle of a trial: an Ornstein-Uhlenbeck process in time whose "
-            "correlation falls off with separation (random Fourier field). 'profile': a "
-            "mean current that varies with depth, from a table."
-        ),
+    kind: CurrentName | list[CurrentName] = Field(
+        "white", description=CurrentKind.describe("Current model, or a list of them added together.")
     )
     ou: OuCurrentConfig = Field(default_factory=OuCurrentConfig, description="The shared 'ou' current.")
     profile: ProfileCurrentConfig = Field(default_factory=ProfileCurrentConfig, description="The 'profile' current.")
@@ -98,12 +97,15 @@ class CurrentConfig(_Strict):
     @property
     def kinds(self) -> tuple[str, ...]:
         return (self.kind,) if isinstance(self.kind, str) else tuple(self.kind)
-    sigma_mps: NonNegFloat = Field(
+    sigma_m_per_sqrt_s: NonNegFloat = Field(
         0.0,
         description=(
-            "Process-noise strength sigma_w per horizontal axis: the position "
-            "increment per step is sigma_w * sqrt(dt) * N(0, 1) (m/s, a diffusion "
-            "strength)."
+            "'white': process-noise strength sigma_w per horizontal axis, a diffusion "
+            "strength (m/sqrt(s)): the position increment per step is sigma_w * sqrt(dt) * "
+            "N(0, 1), so the drift after time T has standard deviation sigma_w sqrt(T). "
+            "The reference study calls it a speed (m/s); a real current of speed u and "
+            "correlation time tau is about u sqrt(2 tau) m/sqrt(s) (0.05 m/s over 600 s: "
+            "1.7). Schema 1 named it sigma_mps."
         ),
     )
 
@@ -117,8 +119,14 @@ def _resolve_file(v: str, info: ValidationInfo) -> str:
     return str(p.resolve())
 
 
+class _FileMark:
+    """Marks a field that names a file (its content, not its path, identifies a scenario)."""
+
+
+FILE_MARK = _FileMark()
+
 #: a file named in a scenario: resolved against the scenario's folder, checked to exist
-ScenarioFile = Annotated[str, AfterValidator(_resolve_file)]
+ScenarioFile = Annotated[str, AfterValidator(_resolve_file), FILE_MARK]
 
 
 class ObstacleConfig(_Strict):
@@ -141,9 +149,7 @@ class ObstacleConfig(_Strict):
 
 
 class SeafloorConfig(_Strict):
-    kind: Literal["flat", "plane", "fractal", "grid", "mesh"] = Field(
-        "flat", description="Seafloor: flat, plane, fractal (seeded), grid (.npy/.csv) or mesh (STL/PLY/OBJ/GLB)."
-    )
+    kind: SeafloorKind.literal() = Field("flat", description=SeafloorKind.describe("Seafloor."))
     slope_deg: Annotated[float, Field(ge=0.0, lt=80.0)] = Field(0.0, description="plane: slope (degrees).")
     azimuth_deg: float = Field(0.0, description="plane: direction the slope descends towards (degrees from north).")
     rms_height_m: NonNegFloat = Field(1.0, description="fractal: RMS height of the terrain (m).")
@@ -178,6 +184,10 @@ class OceanConfig(_Strict):
     sound_speed_mps: PositiveFloat = Field(
         C.SOUND_SPEED_MPS, description="Speed of sound c, uniform in depth (m/s)."
     )
+    density_kg_per_m3: PositiveFloat = Field(
+        C.SEAWATER_DENSITY_KG_PER_M3,
+        description="Density of the water (kg/m^3): sets the bodies' added mass, and so their impact energy.",
+    )
     current: CurrentConfig = Field(
         default_factory=CurrentConfig, description="Ocean current model."
     )
@@ -208,31 +218,15 @@ class ClockConfig(_Strict):
 
 
 class NavigationConfig(_Strict):
-    timing: Literal["thesis_hold", "two_way", "one_way"] = Field(
-        "thesis_hold",
-        description=(
-            "Fix timing. 'thesis_hold': the study's sample-and-hold; a fix of the "
-            "true angle (plus noise) is taken at the first step with t >= "
-            "next_update, then next_update = t + 2 depth / c (MODELS.md 3.1), and "
-            "delivered at once. 'two_way': the ship interrogates, the transponder "
-            "replies after the turnaround time, the ship fixes the vehicle's position "
-            "at reply time. 'one_way': vehicles transmit on a schedule of their "
-            "synchronised clocks; range from the one-way travel time. Both in "
-            "continuous time on the shared channel."
-        ),
-    )
-    scheduler: Literal["round_robin", "staggered", "slots"] | None = Field(
+    timing: Timing.literal() = Field("thesis_hold", description=Timing.describe("Fix timing."))
+    scheduler: Scheduler.literal() | None = Field(
         None,
-        description=(
-            "Sharing of the one transducer: 'round_robin' (interrogate one vehicle, "
-            "wait for its reply or the timeout, then the next), 'staggered' (one "
-            "interrogation; each vehicle replies after its own delay), 'slots' (one-way "
-            "time slots). Default: round_robin for two_way, slots for one_way."
-        ),
+        description=Scheduler.describe("Sharing of the one transducer (default: round_robin for two_way, "
+                                       "slots for one_way).")  # fmt: skip
     )
     preset: Literal["none", "hipap_100", "hipap_350", "hipap_500", "gaps", "posidonia"] = Field(
         "none",
-        description="USBL system preset (range and accuracy, MODELS.md 4); fields set here override it.",
+        description="USBL system preset (range and accuracy, docs/models.md 4); fields set here override it.",
     )
     bearing_sigma_deg: NonNegFloat | None = Field(
         None,
@@ -339,14 +333,7 @@ class DeploymentConfig(_Strict):
 
 
 class ControlConfig(_Strict):
-    law: Literal["none", "proportional_angle"] = Field(
-        "none",
-        description=(
-            "Control law. 'none': no steering (tracking only). "
-            "'proportional_angle': lateral velocity = -K * alpha * nominal dive "
-            "rate, alpha the (filtered) angle from the ship (Eq. 3.6)."
-        ),
-    )
+    law: Law.literal() = Field("none", description=Law.describe("Control law."))
     gain: NonNegFloat = Field(1.0, description="Control gain K (1/rad).")
     filter_tau_s: NonNegFloat = Field(
         0.0,
@@ -358,13 +345,7 @@ class ControlConfig(_Strict):
 
 
 class BodyConfig(_Strict):
-    kind: Literal["glider", "lander_legs", "lander"] = Field(
-        "glider",
-        description=(
-            "Body: the study's glider (MODELS.md 3.3), a lander frame with legs (folded in "
-            "descent, deployed on landing), or a plain lander without legs."
-        ),
-    )
+    kind: BodyKind.literal() = Field("glider", description=BodyKind.describe("Body."))
     mass_kg: PositiveFloat = Field(7.96, description="Mass (kg; the prototype as built: 7.96 kg).")
     length_m: PositiveFloat | None = Field(
         None, description="glider: body length (default 0.7772 m); landers: frame height (default 0.6 m)."
@@ -380,17 +361,23 @@ class BodyConfig(_Strict):
     leg_failure_probability: Annotated[float, Field(ge=0.0, le=1.0)] = Field(
         0.0, description="lander_legs: probability the legs fail to deploy."
     )
+    added_mass_coefficient_axial: NonNegFloat | None = Field(
+        None,
+        description=(
+            "Added mass moving along the body's axis (falling), as a fraction of the water displaced "
+            "by its equivalent ellipsoid (length x diameter). Default: Lamb's coefficient for that "
+            "ellipsoid (Lamb 1932, section 115): 0.044 for the study's glider, 0.91 for a 1 m x 0.6 m frame."
+        ),
+    )
+    added_mass_coefficient_lateral: NonNegFloat | None = Field(
+        None,
+        description="Added mass moving across the axis, the same way (default: Lamb's; 0.92 for the glider).",
+    )
 
 
 class GroupConfig(_Strict):
     count: int = Field(1, ge=1, le=100_000, description="Number of identical vehicles.")
-    model: Literal["basic", "extended", "passive"] = Field(
-        description=(
-            "Motion model: 'basic' kinematic (MODELS.md 3.1), 'extended' kinematic "
-            "with dive rate falling with lateral speed and saturation (3.2), "
-            "'passive' free-fall lander without control (3.4)."
-        )
-    )
+    model: Model.literal() = Field(description=Model.describe("Motion model."))
     dive_rate_mps: PositiveFloat = Field(
         1.0, description="Nominal dive rate zdot with no lateral motion (m/s)."
     )
@@ -401,11 +388,12 @@ class GroupConfig(_Strict):
             "vehicle and trial): ballasting is never exact."
         ),
     )
-    sway_sigma_mps: NonNegFloat = Field(
+    sway_sigma_m_per_sqrt_s: NonNegFloat = Field(
         0.0,
         description=(
             "The vehicle's own falling-leaf sway, white noise per axis added to the "
-            "current (m/s, diffusion strength as ocean.current.sigma_mps)."
+            "current (m/sqrt(s), a diffusion strength as ocean.current.sigma_m_per_sqrt_s). "
+            "Schema 1 named it sway_sigma_mps."
         ),
     )
     max_lateral_speed_mps: PositiveFloat | None = Field(
@@ -421,9 +409,9 @@ class GroupConfig(_Strict):
 
     @model_validator(mode="after")
     def _check_model(self) -> GroupConfig:
-        if self.model == "passive" and self.control.law != "none":
+        if self.model == Model.passive.name and self.control.law != Law.none.name:
             raise ValueError("a passive lander has no control: control.law must be 'none'")
-        if self.model == "extended":
+        if self.model == Model.extended.name:
             limit = C.EXTENDED_MAX_LATERAL_FRACTION * self.dive_rate_mps
             if self.max_lateral_speed_mps is None:
                 raise ValueError("the extended model needs max_lateral_speed_mps (Xmax)")
@@ -438,13 +426,7 @@ class GroupConfig(_Strict):
 
 class CollisionsConfig(_Strict):
     enabled: bool = Field(True, description="Check contacts between bodies (with more than one per trial).")
-    outcome: Literal["record", "damage"] = Field(
-        "record",
-        description=(
-            "'record': contacts are events only; 'damage': a contact disables a glider's "
-            "steering with probability 1 - exp(-(v / damage_speed_mps)^2), v the relative speed."
-        ),
-    )
+    outcome: Outcome.literal() = Field("record", description=Outcome.describe("What a contact does."))
     damage_speed_mps: PositiveFloat = Field(1.0, description="Relative speed scale of damage (m/s).")
 
 
@@ -460,7 +442,9 @@ class ScoringConfig(_Strict):
 class Scenario(_Strict):
     """A complete, validated scenario. Derived values are properties."""
 
-    schema_version: Literal[1] = Field(description="Scenario schema version (1).")
+    schema_version: Literal[2] = Field(
+        description="Scenario schema version (2; a version-1 file is migrated as it is read, with a warning)."
+    )
     name: str = Field(min_length=1, max_length=200, description="Scenario name.")
     description: str = Field("", description="Free text.")
     seed: int = Field(0, ge=0, description="Root seed of the run's random streams.")

@@ -1,6 +1,6 @@
 """Sweep files: a base scenario and axes over any of its fields.
 
-    schema_version: 1
+    schema_version: 2
     name: my-sweep
     base: ../thesis/basic_kinematic.yaml     # relative to the sweep file
     trials: 100                              # per cell
@@ -8,7 +8,7 @@
     set: {ocean.depth_m: 4000}               # fixed overrides for every cell
     grid:                                    # every combination (first axis slowest)
       fleet.glider.control.gain: [2, 4, 6, 8]
-      ocean.current.sigma_mps: {linspace: [0.0125, 0.25, 20]}
+      ocean.current.sigma_m_per_sqrt_s: {linspace: [0.0125, 0.25, 20]}
     zip:                                     # axes in step, all the same length
       fleet.glider.dive_rate_mps: [0.5, 1.0]
       time.dt_s: [2.0, 1.0]
@@ -62,7 +62,9 @@ def axis_values(axis: Axis) -> list[Any]:
 class Sweep(_Strict):
     """A validated sweep. Axis keys are dotted scenario field paths."""
 
-    schema_version: Literal[1] = Field(description="Sweep schema version (1).")
+    schema_version: Literal[2] = Field(
+        description="Sweep schema version (2: scenario field paths of scenario schema 2; 1 is migrated as read)."
+    )
     name: str = Field(min_length=1, max_length=200, description="Sweep name.")
     description: str = Field("", description="Free text.")
     base: str = Field(description="Base scenario file, relative to the sweep file.")

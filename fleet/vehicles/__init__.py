@@ -1,7 +1,1 @@
-"""Vehicle motion models."""
-
-#: Motion-model codes used by the compiled kernel (see scenario ``model``).
-MODEL_BASIC = 0
-MODEL_EXTENDED = 1
-MODEL_PASSIVE = 2
-MODEL_CODES = {"basic": MODEL_BASIC, "extended": MODEL_EXTENDED, "passive": MODEL_PASSIVE}
+"""Vehicle motion models (``Model`` and the compiled models: ``kinematic``) and bodies."""

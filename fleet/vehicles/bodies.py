@@ -1,6 +1,6 @@
 """Vehicle bodies as trimesh meshes built from parameters (z up, origin at the centre of mass).
 
-* ``glider``: the study's prototype (MODELS.md 3.3): a 0.7772 m body of
+* ``glider``: the study's prototype (docs/models.md 3.3): a 0.7772 m body of
   0.127 m diameter with four NACA-0020 fins, swept 23 degrees, reaching a
   0.2985 m span at the tips, at the tail (the top in descent: the nose points down).
 * ``lander_legs``: a frame (a squat cylinder) with three legs, folded against
@@ -9,6 +9,20 @@
 
 The meshes are watertight (each part is a closed solid), so python-fcl can use
 them as BVH models; their bounding radius feeds the broad phase.
+
+Added mass (the water a body drags along when it accelerates, which it also
+brings into a collision with the seafloor) comes from the body's equivalent
+ellipsoid of revolution: its length along the axis and its diameter (the
+glider's hull, a slender prolate spheroid; a lander's frame, a squat oblate
+one). For an ellipsoid moving along one of its axes the added mass is
+k rho V, V its volume, with k = alpha / (2 - alpha) and alpha one of Lamb's
+integrals (H. Lamb, *Hydrodynamics*, 6th ed., 1932, sections 114-115; the
+same coefficients are tabulated in J. N. Newman, *Marine Hydrodynamics*, 1977,
+section 4.13): a sphere gives k = 1/2; the study's glider (length / diameter
+6.1) k = 0.044 along its axis and 0.92 across it; a 1 m by 0.6 m lander frame
+k = 0.91 falling face first. A scenario may set its own coefficients
+(``body.added_mass_coefficient_axial`` and ``_lateral``); an open frame that
+water flows through carries less than the solid envelope modelled here.
 """
 
 from __future__ import annotations
@@ -17,6 +31,14 @@ import math
 from functools import lru_cache
 
 import numpy as np
+
+from fleet.modes import ModeEnum
+
+
+class BodyKind(ModeEnum):
+    glider = 0, "the study's glider (docs/models.md 3.3)"
+    lander_legs = 1, "a lander frame with legs, folded in descent and deployed on landing"
+    lander = 2, "a plain lander frame without legs"
 
 GLIDER_LENGTH_M = 0.7772
 GLIDER_DIAMETER_M = 0.127
@@ -97,12 +119,50 @@ def lander_mesh(legs: bool, deployed: bool = False, diameter_m: float = LANDER_D
     return trimesh.util.concatenate(parts)
 
 
+def envelope(body) -> tuple[float, float]:
+    """(length along the axis, diameter) of a body's equivalent ellipsoid (m)."""
+    if body.kind == BodyKind.glider.name:
+        return body.length_m or GLIDER_LENGTH_M, body.diameter_m or GLIDER_DIAMETER_M
+    return body.length_m or LANDER_HEIGHT_M, body.diameter_m or LANDER_DIAMETER_M
+
+
+def ellipsoid_added_mass_coefficients(length_m: float, diameter_m: float) -> tuple[float, float]:
+    """(k_axial, k_lateral) of an ellipsoid of revolution (Lamb 1932, sections 114-115).
+
+    With semi-axes a (along the axis) and b = c, Lamb's integral for the axis of
+    semi-axis s is alpha_s = a b c int_0^inf dl / ((s^2 + l) sqrt((a^2 + l)(b^2 + l)(c^2 + l))),
+    and the added mass moving along that axis is k rho V with k = alpha / (2 - alpha).
+    """
+    from scipy.integrate import quad
+
+    a, b = 0.5 * length_m, 0.5 * diameter_m
+
+    def alpha(s: float) -> float:
+        f = lambda lam: 1.0 / ((s * s + lam) * math.sqrt((a * a + lam) * (b * b + lam) ** 2))  # noqa: E731
+        return a * b * b * quad(f, 0.0, math.inf, limit=200)[0]
+
+    aa, ab = alpha(a), alpha(b)
+    return aa / (2.0 - aa), ab / (2.0 - ab)
+
+
+def added_mass_kg(body, density_kg_per_m3: float) -> tuple[float, float]:
+    """(axial, lateral) added mass of a body (kg): k rho V of its equivalent ellipsoid, k as set or derived."""
+    length, diameter = envelope(body)
+    volume = math.pi / 6.0 * diameter**2 * length
+    ka, kl = ellipsoid_added_mass_coefficients(length, diameter)
+    if body.added_mass_coefficient_axial is not None:
+        ka = body.added_mass_coefficient_axial
+    if body.added_mass_coefficient_lateral is not None:
+        kl = body.added_mass_coefficient_lateral
+    return ka * density_kg_per_m3 * volume, kl * density_kg_per_m3 * volume
+
+
 @lru_cache(maxsize=64)
 def body_mesh(body, deployed: bool = False):
     """The mesh of a scenario body (``fleet.<group>.body``); cached, so do not modify it."""
-    if body.kind == "glider":
+    if body.kind == BodyKind.glider.name:
         return glider_mesh(body.length_m or GLIDER_LENGTH_M, body.diameter_m or GLIDER_DIAMETER_M, body.span_m)
-    return lander_mesh(body.kind == "lander_legs", deployed, body.diameter_m or LANDER_DIAMETER_M,
+    return lander_mesh(body.kind == BodyKind.lander_legs.name, deployed, body.diameter_m or LANDER_DIAMETER_M,
                        body.length_m or LANDER_HEIGHT_M, body.leg_length_m)  # fmt: skip
 
 

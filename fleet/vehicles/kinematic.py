@@ -1,19 +1,29 @@
-"""Kinematic motion models (MODELS.md 3.1, 3.2, 3.4).
+"""Kinematic motion models (docs/models.md 3.1, 3.2, 3.4): ``Model`` and the compiled models.
 
-Compiled helpers called per vehicle from the engine kernel.
+Compiled helpers called per vehicle from the engine kernel. A new kinematic
+model is a member of ``Model`` and a branch of :func:`dive_rate` (and of
+``fleet.kernel.move_vehicle`` if it moves differently).
 """
 
 from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from fleet._jit import compiled
 from fleet.constants import EXTENDED_A, EXTENDED_B, EXTENDED_C
-from fleet.vehicles import MODEL_EXTENDED
+from fleet.modes import ModeEnum
 
 
-@njit(inline="always", cache=True)
+class Model(ModeEnum):
+    basic = 0, "kinematic, constant dive rate, lateral velocity set by the control law (Eq. 3.3-3.7)"
+    extended = (
+        1,
+        "kinematic with the dive rate falling with lateral speed, saturation and the filtered angle (Eq. 3.8-3.16)",
+    )
+    passive = 2, "free-fall lander without control (section 3.4)"
+
+
+@compiled
 def extended_dive_rate(lateral_speed_mps: float, nominal_mps: float) -> float:
     """Dive rate of the extended model at a lateral speed (Eq. 3.9).
 
@@ -28,15 +38,15 @@ def extended_dive_rate(lateral_speed_mps: float, nominal_mps: float) -> float:
     return nominal_mps * (-(EXTENDED_B + math.sqrt(disc)) / (2.0 * EXTENDED_A))
 
 
-@njit(inline="always", cache=True)
+@compiled
 def dive_rate(model: int, lateral_speed2: float, nominal_mps: float) -> float:
     """Current dive rate of a vehicle (m/s), given its lateral speed squared (m^2/s^2)."""
-    if model == MODEL_EXTENDED:
+    if model == Model.extended:
         return extended_dive_rate(math.sqrt(lateral_speed2), nominal_mps)
     return nominal_mps
 
 
-@njit(inline="always", cache=True)
+@compiled
 def step_to_bottom(
     depth_m: float, bottom_m: float, zdot_mps: float, dt_s: float
 ) -> tuple[float, bool]:

@@ -4,7 +4,7 @@
 # times the 4000 s descent (a 4-sigma difference of rates would be needed), so
 # no glider catches up in the water column. They still land on one target,
 # one after another, so contacts on landing remain.
-schema_version: 1
+schema_version: 2
 name: row-drop-120s
 seed: 1
 trials: 200
@@ -12,7 +12,7 @@ ocean:
   depth_m: 4000.0
   current:
     kind: white
-    sigma_mps: 0.02
+    sigma_m_per_sqrt_s: 0.02
 navigation:
   timing: thesis_hold
   bearing_sigma_deg: 0.2

@@ -8,7 +8,7 @@
 # them together) keep them within a body's width of each other, so contacts in
 # the water column occur in a good share of trials, and landings on one target
 # touch too.
-schema_version: 1
+schema_version: 2
 name: row-drop-5s
 seed: 1
 trials: 200
@@ -16,7 +16,7 @@ ocean:
   depth_m: 4000.0
   current:
     kind: white
-    sigma_mps: 0.02
+    sigma_m_per_sqrt_s: 0.02
 navigation:
   timing: thesis_hold
   bearing_sigma_deg: 0.2

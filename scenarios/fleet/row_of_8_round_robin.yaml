@@ -4,7 +4,7 @@
 # the last one. All gliders share the ship's one USBL transducer
 # (HiPAP 500 preset: 0.2 % of slant range, 4 km): scheduler 'round_robin' with
 # two_way timing.
-schema_version: 1
+schema_version: 2
 name: row-of-8-round_robin
 seed: 1
 trials: 200
@@ -15,7 +15,7 @@ ocean:
   sound_speed_mps: 1500.0
   current:
     kind: white
-    sigma_mps: 0.1
+    sigma_m_per_sqrt_s: 0.1
 navigation:
   timing: two_way
   scheduler: round_robin

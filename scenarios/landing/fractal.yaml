@@ -1,7 +1,7 @@
 # Gliders landing on rough terrain: a seeded Gaussian random seafloor with
 # 3 m RMS height and a 40 m correlation length (slopes of about 10 degrees),
 # the same terrain in every trial. Landers with legs rated for 25 degrees.
-schema_version: 1
+schema_version: 2
 name: fractal-terrain
 seed: 1
 trials: 500
@@ -9,7 +9,7 @@ ocean:
   depth_m: 4000.0
   current:
     kind: white
-    sigma_mps: 0.1
+    sigma_m_per_sqrt_s: 0.1
   seafloor:
     kind: fractal
     rms_height_m: 3.0

@@ -3,7 +3,7 @@
 # stands 15 m east of the aim point and an earlier lander (a 1.5 m box) 10 m
 # north of it. With the reference platform's ~50 m scatter some land against
 # them: each contact is an event, and the landers that touch are flagged.
-schema_version: 1
+schema_version: 2
 name: fractal-obstacles
 seed: 1
 trials: 500
@@ -11,7 +11,7 @@ ocean:
   depth_m: 4000.0
   current:
     kind: white
-    sigma_mps: 0.0
+    sigma_m_per_sqrt_s: 0.0
   seafloor:
     kind: fractal
     rms_height_m: 3.0
@@ -33,7 +33,7 @@ fleet:
     count: 1
     model: passive
     dive_rate_mps: 1.0
-    sway_sigma_mps: 0.7905694150420949
+    sway_sigma_m_per_sqrt_s: 0.7905694150420949
     control:
       law: none
     body:

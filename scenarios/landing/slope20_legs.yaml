@@ -1,7 +1,7 @@
 # Passive landers free-falling 4000 m onto a 20 degree plane (descending
 # east), with legs rated for 25 degrees: they level the frame, so it lands upright.
 # scoring.max_tilt_deg is 10 degrees.
-schema_version: 1
+schema_version: 2
 name: slope20-legs
 seed: 1
 trials: 500
@@ -9,7 +9,7 @@ ocean:
   depth_m: 4000.0
   current:
     kind: white
-    sigma_mps: 0.0
+    sigma_m_per_sqrt_s: 0.0
   seafloor:
     kind: plane
     slope_deg: 20.0
@@ -24,7 +24,7 @@ fleet:
     count: 1
     model: passive
     dive_rate_mps: 1.0
-    sway_sigma_mps: 0.7905694150420949
+    sway_sigma_m_per_sqrt_s: 0.7905694150420949
     control:
       law: none
     body:

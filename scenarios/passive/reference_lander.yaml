@@ -4,7 +4,7 @@
 # strength 50 / sqrt(4000) = 0.79 m/s (diffusion strength), which gives
 # sigma = 50 m per axis (Eq. 2.2: sigma_E = sigma_w sqrt(T)). The ship tracks
 # it (fixes are counted) but it cannot steer: deployment concept 1.
-schema_version: 1
+schema_version: 2
 name: passive-reference-lander
 description: Unguided free-fall reference platform, ~50 m landing error from 4000 m.
 seed: 1
@@ -16,7 +16,7 @@ ocean:
   sound_speed_mps: 1500.0
   current:
     kind: white
-    sigma_mps: 0.0
+    sigma_m_per_sqrt_s: 0.0
 navigation:
   timing: thesis_hold
   bearing_sigma_deg: 0.4
@@ -25,7 +25,7 @@ fleet:
     count: 1
     model: passive
     dive_rate_mps: 1.0
-    sway_sigma_mps: 0.7905694150420949
+    sway_sigma_m_per_sqrt_s: 0.7905694150420949
     control:
       law: none
 scoring:

@@ -2,7 +2,7 @@
 # log10(sigma_E / D) over log10(sigma_w / zdot) and sigma_alpha, for K in
 # {2, 4, 6, 8} at zdot = 1 m/s (tau = 26.6 s, Xmax = 0.5 m/s), 20 x 20 cells,
 # 100 trials per cell.
-schema_version: 1
+schema_version: 2
 name: thesis-fig-3-16
 base: ../thesis/extended_kinematic.yaml
 trials: 100
@@ -10,4 +10,4 @@ seed: 1
 grid:
   fleet.glider.control.gain: [2.0, 4.0, 6.0, 8.0]
   navigation.bearing_sigma_deg: {linspace: [0.0, 1.6, 20]}
-  ocean.current.sigma_mps: {linspace: [0.0125, 0.25, 20]}
+  ocean.current.sigma_m_per_sqrt_s: {linspace: [0.0125, 0.25, 20]}

@@ -2,8 +2,8 @@
 # listing B.2; MODELS.md 3.1), set up exactly as the study did: D = 4000 m,
 # dive rate 1 m/s, c = 1500 m/s, dt = 1 s, K = 1, one vehicle per trial,
 # ship directly above the target. Noise levels are one cell of Table 3.5;
-# sweep them with --set ocean.current.sigma_mps=... navigation.bearing_sigma_deg=...
-schema_version: 1
+# sweep them with --set ocean.current.sigma_m_per_sqrt_s=... navigation.bearing_sigma_deg=...
+schema_version: 2
 name: thesis-basic-kinematic
 description: Basic kinematic vertical glider, proportional angle control, K = 1.
 seed: 1
@@ -15,7 +15,7 @@ ocean:
   sound_speed_mps: 1500.0
   current:
     kind: white
-    sigma_mps: 0.1
+    sigma_m_per_sqrt_s: 0.1
 navigation:
   timing: thesis_hold
   bearing_sigma_deg: 0.4

@@ -5,7 +5,7 @@
 # basic model: D = 4000 m, c = 1500 m/s, dt = 1 s, K = 1, ship above target.
 # Note: the published extended table does not follow from these equations
 # (see `fleet reproduce` and MODELS.md 3.2).
-schema_version: 1
+schema_version: 2
 name: thesis-extended-kinematic
 description: Extended kinematic vertical glider, filtered proportional angle control, K = 1.
 seed: 1
@@ -17,7 +17,7 @@ ocean:
   sound_speed_mps: 1500.0
   current:
     kind: white
-    sigma_mps: 0.1
+    sigma_m_per_sqrt_s: 0.1
 navigation:
   timing: thesis_hold
   bearing_sigma_deg: 0.4

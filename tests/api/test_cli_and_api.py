@@ -106,7 +106,7 @@ def test_reproduce_command(tmp_path):
 
 
 def test_python_api(basic_path):
-    sc = fleet.load_scenario(basic_path, overrides={"ocean.current.sigma_mps": 0.0, "navigation.bearing_sigma_deg": 0.0})
+    sc = fleet.load_scenario(basic_path, overrides={"ocean.current.sigma_m_per_sqrt_s": 0.0, "navigation.bearing_sigma_deg": 0.0})
     res = fleet.simulate(sc, trials=4, seed=0, workers=1)
     assert isinstance(res, fleet.Results)
     assert res.landings["error_m"].max() == 0.0  # no noise: lands on target

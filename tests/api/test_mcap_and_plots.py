@@ -73,7 +73,7 @@ def test_round_trip_equals_the_recorded_trials(run_dir):
     pd.testing.assert_frame_equal(back["trajectories"][traj.columns], traj, check_dtype=False)
     ev = pd.read_parquet(run_dir / "log_events.parquet")
     pd.testing.assert_frame_equal(back["events"][ev.columns], ev, check_dtype=False)
-    assert set(back["tf"]["frame"]) == {"ship", *(f"t{t}/v{v}" for t in (0, 1200) for v in range(3))}
+    assert set(back["tf"]["frame"]) == {*(f"t{t}/ship" for t in (0, 1200)), *(f"t{t}/v{v}" for t in (0, 1200) for v in range(3))}
     assert len(back["log"]) == len(ev)
 
 

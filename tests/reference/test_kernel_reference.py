@@ -60,7 +60,7 @@ def slow_reference(sc: Scenario, trials: int, seed: int, block: int = 0):
                     u = speed / zdot
                     zdot = zdot * -(b + math.sqrt(max(b * b - 4 * a * cc + 4 * a * u, 0))) / (2 * a)
                 h = dt if zdot * dt < D - d else (D - d) / zdot
-                sigma = math.hypot(sc.ocean.current.sigma_mps, g.sway_sigma_mps)
+                sigma = math.hypot(sc.ocean.current.sigma_m_per_sqrt_s, g.sway_sigma_m_per_sqrt_s)
                 for ax in range(2):
                     x[i][j][ax] += vel[ax] * h + sigma * math.sqrt(h) * st.process.standard_normal()
                 if h < dt or zdot * dt >= D - d:
@@ -85,12 +85,12 @@ def _scenario(model: str, **over) -> Scenario:
         group["max_lateral_speed_mps"] = 0.3
         group["control"]["filter_tau_s"] = 5.0
     if model == "passive":
-        group["sway_sigma_mps"] = 0.3
+        group["sway_sigma_m_per_sqrt_s"] = 0.3
     group.update(over)
     data = {
-        "schema_version": 1,
+        "schema_version": 2,
         "name": "ref",
-        "ocean": {"depth_m": 150.5, "current": {"sigma_mps": 0.2}},
+        "ocean": {"depth_m": 150.5, "current": {"sigma_m_per_sqrt_s": 0.2}},
         "navigation": {"bearing_sigma_deg": 1.5},
         "time": {"dt_s": 0.8},
         "fleet": {"g": group, "h": {**group, "count": 1}},
@@ -103,7 +103,7 @@ def test_kernel_matches_slow_loop(model):
     sc = _scenario(model)
     trials, seed = 7, 11
     want_x, want_t = slow_reference(sc, trials, seed)
-    state = rollout(build_params(sc), trials, Streams.for_block(seed, 0))
+    state = rollout(build_params(sc), trials, Streams.for_block(seed, 0)).vehicles
     # 150.5 m at 0.7 m/s with dt 0.8 s: the last step is partial (exact landing)
     assert np.all(state.depth_m == sc.ocean.depth_m)
     np.testing.assert_allclose(state.pos_m, want_x, rtol=1e-9, atol=1e-9)

@@ -21,7 +21,7 @@ TRIALS = 10_000
 def _sigma_x(gain, sigma_alpha, sigma_w, seed=7):
     sc = thesis_scenario("basic", gain, sigma_alpha, sigma_w, TRIALS, seed)
     _, state = engine.run(sc, workers=2)
-    x = state.pos_m[:, 0, 0]
+    x = state.vehicles.pos_m[:, 0, 0]
     return float(np.std(x, ddof=1)), x.size
 
 

@@ -1,8 +1,8 @@
 """The shared channel against the cycle formulas, collisions, clocks (issue 3 acceptance).
 
-A harness steps only the channel (``channel_step``) with vehicles held at
-fixed positions, so travel times are exact and cycles can be compared with
-their formulas.
+A harness steps only the channel (``channel_step``, the kernel's own
+``deliver_fixes`` over every trial) with vehicles held at fixed positions, so
+travel times are exact and cycles can be compared with their formulas.
 """
 
 from __future__ import annotations
@@ -16,8 +16,10 @@ from hypothesis import strategies as st
 
 import fleet
 from fleet import engine
+from fleet._random import take
 from fleet.acoustics.channel import channel_step
 from fleet.scenario import Scenario, validate_data
+from fleet.state import Fields
 from tests.conftest import SCENARIOS
 
 C = 1500.0
@@ -25,7 +27,7 @@ C = 1500.0
 
 def _scenario(count: int, **nav) -> Scenario:
     data = {
-        "schema_version": 1,
+        "schema_version": 2,
         "name": "channel",
         "ocean": {"depth_m": 6000.0, "sound_speed_mps": C},
         "navigation": {"bearing_sigma_deg": 0.0, **nav},
@@ -42,28 +44,26 @@ def run_channel(sc: Scenario, positions, duration_s: float, dt: float = 0.1):
     """
     params = engine.build_params(sc)
     streams = engine.Streams.for_block(1, 0)
-    s = engine.initial_state(params, 1, streams)
+    state = engine.initial_state(params, 1, streams)
+    veh = state.vehicles
     positions = np.asarray(positions, dtype=float)
-    for a in (s.pos_m, s.prev_pos_m):
+    for a in (veh.pos_m, veh.prev_pos_m):
         a[0] = positions[:, :2]
-    for a in (s.depth_m, s.prev_depth_m):
+    for a in (veh.depth_m, veh.prev_depth_m):
         a[0] = positions[:, 2]
-    s.status[:] = 0
+    veh.status[:] = 0
+    ch = Fields(state.channel.vehicle)
+    g = take(streams).channel  # the kernel draws from the channel stream's state
     out = []
     for k in range(int(round(duration_s / dt))):
-        lat = s.lat_sum_s.copy()
-        channel_step(
-            k * dt, dt, params.cc, params.target_m, s.clock_off_s, s.clock_drift,
-            s.prev_pos_m, s.pos_m, s.prev_depth_m, s.depth_m, s.prev_ship_m, s.ship_m,
-            s.status, s.fl, s.fl_stage, s.fl_col, s.fl_count, s.fl_head, s.ch_f, s.ch_i,
-            s.slot_next_s, s.pend_s, s.pend, s.awaiting, s.lost, s.collided,
-            s.lat_sum_s, s.lat_n, streams.channel,
-        )  # fmt: skip
-        for j in np.flatnonzero(np.isfinite(s.pend_s[0])):
-            out.append((int(j), s.pend_s[0, j], s.pend[0, j, 2], s.lat_sum_s[0, j] - lat[0, j],
-                        s.pend[0, j, 0]))  # fmt: skip
-            s.pend_s[0, j] = np.inf
-    return out, s
+        lat = ch.lat_sum_s.copy()
+        channel_step(params.kernel.channel, k * dt, dt, k == 0, state.channel, state.kernel.vehicles,
+                     state.kernel.ship, params.kernel.vehicles, g)  # fmt: skip
+        for j in np.flatnonzero(np.isfinite(ch.pend_s[0])):
+            out.append((int(j), ch.pend_s[0, j], ch.pend_valid_s[0, j], ch.lat_sum_s[0, j] - lat[0, j],
+                        ch.pend_m[0, j, 0]))  # fmt: skip
+            ch.pend_s[0, j] = np.inf
+    return out, ch
 
 
 def _intervals(deliveries, vehicle=0):
@@ -82,7 +82,7 @@ def test_round_robin_cycle(n):
     want = n * (2 * d / C + 0.32 + 0.01 + 0.05)
     got = _intervals(deliveries)
     assert len(got) >= 3 and np.allclose(got, want, rtol=0.01)
-    assert s.collided.sum() == 0 and s.lost.sum() == 0
+    assert s.garbled.sum() == 0 and s.lost.sum() == 0
 
 
 @pytest.mark.parametrize("n", [1, 4, 16])
@@ -94,7 +94,7 @@ def test_staggered_cycle(n):
     for j in (0, n - 1):
         got = _intervals(deliveries, j)
         assert len(got) >= 3 and np.allclose(got, want, rtol=0.01)
-    assert s.collided.sum() == 0
+    assert s.garbled.sum() == 0
 
 
 @pytest.mark.parametrize("n", [1, 5])
@@ -124,9 +124,9 @@ def test_overlapping_replies_are_lost_unless_codes_separate_them():
     d0, slot = 3000.0, 0.5
     pos = [(0, 0, d0), (0, 0, d0 - C * slot)]
     deliveries, s = run_channel(_scenario(2, timing="one_way", slot_s=slot, **NAV), pos, 30.0)
-    assert deliveries == [] and s.collided[0].min() >= 20
+    assert deliveries == [] and s.garbled[0].min() >= 20
     deliveries, s = run_channel(_scenario(2, timing="one_way", slot_s=slot, codes=2, **NAV), pos, 30.0)
-    assert len(deliveries) >= 40 and s.collided.sum() == 0
+    assert len(deliveries) >= 40 and s.garbled.sum() == 0
 
 
 @settings(max_examples=40, deadline=None)
@@ -169,6 +169,6 @@ def test_landing_error_grows_with_clock_drift():
     base = SCENARIOS / "fleet" / "row_of_8_owtt_slots.yaml"
     rms = []
     for ppm in (0.0, 200.0):
-        sc = fleet.load_scenario(base, overrides={"navigation.clock.drift_ppm": ppm, "ocean.current.sigma_mps": 0.0})
+        sc = fleet.load_scenario(base, overrides={"navigation.clock.drift_ppm": ppm, "ocean.current.sigma_m_per_sqrt_s": 0.0})
         rms.append(fleet.simulate(sc, trials=40, seed=3).summary["radial_rms_m"])
     assert rms[1] > 2 * rms[0]

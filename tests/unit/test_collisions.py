@@ -9,37 +9,37 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fleet
-from fleet.collisions import N_CAND, NarrowPhase, broad_phase
+from fleet.collisions import BodyParams, Candidates, Contacts, NarrowPhase, broad_phase
 from fleet.scenario import validate_data
 from fleet.scenario.schema import BodyConfig
+from fleet.state import VEHICLE
 from fleet.vehicles.bodies import body_mesh, bounding_radius
 from tests.conftest import SCENARIOS
 
 KINDS = ("glider", "lander", "lander_legs")
 MESHES = [body_mesh(BodyConfig(kind=k)) for k in KINDS]
-RADII = np.array([bounding_radius(m) for m in MESHES])
+LOWEST = np.array([m.vertices[:, 2].min() for m in MESHES])
 
 
 def ours(kinds, xyz0, xyz1):
-    """Pairs our broad phase + cylinder prefilter + fcl find (one trial)."""
+    """Pairs the engine's own broad phase and narrow phase (Contacts.decide) find in one trial.
+
+    ``xyz0``, ``xyz1`` (v, 3): the bodies' mesh origins at the step's start and
+    end; the engine works with reference points (each body's lowest point).
+    """
     v = len(kinds)
-    pos0, pos1 = xyz0[None, :, :2].copy(), xyz1[None, :, :2].copy()
-    d0, d1 = -xyz0[None, :, 2].copy(), -xyz1[None, :, 2].copy()
-    status = np.zeros((1, v), dtype=np.int8)
-    out = np.zeros((1000, N_CAND))
-    n = broad_phase(pos0, pos1, d0, d1, RADII[kinds], status, np.full((1, v), np.nan), 0.0, 0,
-                    np.arange(v)[None, :].copy(), out, 0)  # fmt: skip
-    cand = out[:n]
-    narrow = NarrowPhase(MESHES, np.asarray(kinds))
-    ia, ib = cand[:, 1].astype(int), cand[:, 2].astype(int)
-    ma, mb = np.asarray(kinds)[ia], np.asarray(kinds)[ib]
-    near = narrow.cylinder_prefilter(cand, ma, mb)
-    found = set()
-    for row in cand[near]:
-        a, b = int(row[1]), int(row[2])
-        if narrow.collide_swept(a, b, row[5:8], row[8:11], row[11:14], row[14:17], row[3]):
-            found.add((a, b))
-    return found
+    veh = np.zeros((1, v), VEHICLE)
+    low = np.column_stack([np.zeros(v), np.zeros(v), LOWEST[kinds]])
+    ref0, ref1 = xyz0 + low, xyz1 + low
+    veh["prev_pos_m"][0], veh["prev_depth_m"][0] = ref0[:, :2], -ref0[:, 2]
+    veh["pos_m"][0], veh["depth_m"][0] = ref1[:, :2], -ref1[:, 2]
+    radius = np.array([bounding_radius(MESHES[k], (0.0, 0.0, LOWEST[k])) for k in kinds])
+    cand = Candidates.empty(1000, v)
+    broad_phase(0, 0.0, BodyParams(radius, 2 * radius.max(), np.zeros((0, 7))), veh,
+                np.arange(v)[None, :].copy(), cand)  # fmt: skip
+    judge = Contacts(MESHES, np.asarray(kinds), np.asarray(kinds), [], LOWEST, 1.0, None)
+    contacts = judge.decide(cand.rows(int(cand.count[0])), {}, np.zeros((1, v), np.int8), np.random.default_rng(0))
+    return {(c.vehicle_a, c.vehicle_b) for c in contacts}
 
 
 @settings(max_examples=60, deadline=None)
@@ -98,9 +98,20 @@ def test_damage_outcome_stops_steering():
     assert (water["damaged"] > 0).all()  # at 1 mm/s scale every contact damages
 
 
-def test_no_collision_checks_for_a_single_vehicle():
-    sc = fleet.load_scenario(SCENARIOS / "thesis" / "basic_kinematic.yaml")
-    assert not fleet.engine.build_params(sc).collide
+def test_collision_checks_find_coinciding_bodies_and_cost_a_single_vehicle_nothing():
+    # two gliders released together with no noise fall as one body: in contact from the start
+    over = {"fleet.glider.count": 2, "ocean.current.sigma_m_per_sqrt_s": 0.0, "navigation.bearing_sigma_deg": 0.0,
+            "ocean.depth_m": 100.0}  # fmt: skip
+    sc = fleet.load_scenario(SCENARIOS / "thesis" / "basic_kinematic.yaml", overrides=over)
+    on = fleet.simulate(sc, trials=3)
+    off = fleet.simulate(sc.model_copy(update={"collisions": sc.collisions.model_copy(update={"enabled": False})}), trials=3)
+    assert len(on.collisions) == 3 and set(on.collisions["phase"]) == {"water"} and on.landings["collided"].all()
+    assert len(off.collisions) == 0 and not off.landings["collided"].any()
+    # one vehicle: nothing to check, and the results are those of a run without checks
+    one = fleet.load_scenario(SCENARIOS / "thesis" / "basic_kinematic.yaml")
+    no = one.model_copy(update={"collisions": one.collisions.model_copy(update={"enabled": False})})
+    pd.testing.assert_frame_equal(fleet.simulate(one, trials=50).landings, fleet.simulate(no, trials=50).landings,
+                                  check_exact=True)  # fmt: skip
 
 
 def test_events_parquet_written(tmp_path):
@@ -126,7 +137,7 @@ def test_body_meshes_are_watertight_volumes():
 
 def test_scenario_validation_of_collisions():
     with pytest.raises(fleet.InputError):
-        validate_data(fleet.Scenario, {"schema_version": 1, "name": "x", "fleet": {"g": {"model": "basic"}},
+        validate_data(fleet.Scenario, {"schema_version": 2, "name": "x", "fleet": {"g": {"model": "basic"}},
                                        "collisions": {"outcome": "explode"}}, "<t>")  # fmt: skip
 
 

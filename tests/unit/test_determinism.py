@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 from typer.testing import CliRunner
 
 import fleet
 from fleet import engine
 from fleet.cli import app
+from tests.conftest import SCENARIOS
 
 
 def test_landings_identical_for_1_and_2_workers(basic_path, tmp_path):
@@ -29,7 +31,7 @@ def test_blocks_do_not_depend_on_trial_count(basic_path):
     sc = fleet.load_scenario(basic_path)
     _, a = engine.run(sc, trials=1000, workers=1)
     _, b = engine.run(sc, trials=2500, workers=2)
-    np.testing.assert_array_equal(a.pos_m, b.pos_m[:1000])
+    np.testing.assert_array_equal(a.vehicles.pos_m, b.vehicles.pos_m[:1000])
 
 
 def test_seed_changes_results(basic_path):
@@ -39,20 +41,36 @@ def test_seed_changes_results(basic_path):
     assert not np.array_equal(a["x_m"], b["x_m"])
 
 
-def test_step_is_pure_and_rollout_equals_repeated_steps(basic_path):
-    sc = fleet.load_scenario(basic_path, overrides={"ocean.depth_m": 60.0})
-    params = engine.build_params(sc)
-    streams = engine.Streams.for_block(9, 0)
-    state = engine.initial_state(params, 5, streams)
-    before = state.copy()
-    landed_any = np.zeros((5, 1), bool)
-    for _ in range(sc.max_steps):
-        state, events = engine.step(state, params, streams)
-        landed_any |= events["landed"]
-        if (state.status == 1).all():
-            break
-    np.testing.assert_array_equal(before.pos_m, engine.initial_state(params, 5, streams).pos_m)
-    assert landed_any.all()
-    ref = engine.rollout(params, 5, engine.Streams.for_block(9, 0))
-    np.testing.assert_array_equal(state.pos_m, ref.pos_m)
-    np.testing.assert_array_equal(state.landing_time_s, ref.landing_time_s)
+def _arrays(state):
+    """Every array of a state's records, by path (structured fields one by one)."""
+    out = {}
+
+    def walk(rec, path):
+        if isinstance(rec, np.ndarray):
+            if rec.dtype.names:
+                for name in rec.dtype.names:
+                    out[f"{path}.{name}"] = rec[name]
+            else:
+                out[path] = rec
+        elif isinstance(rec, tuple):
+            for name, item in zip(getattr(rec, "_fields", range(len(rec))), rec, strict=True):
+                walk(item, f"{path}.{name}")
+
+    walk(state.kernel, "kernel")
+    return out
+
+
+@pytest.mark.parametrize("name", ["thesis/basic_kinematic.yaml", "fleet/row_of_8_staggered.yaml"])
+def test_step_leaves_its_input_untouched_and_advances_a_copy(name):
+    """Every array of the given state, drawn ones included, is unchanged by step; the new one has moved."""
+    sc = fleet.load_scenario(SCENARIOS / name, overrides={"ocean.depth_m": 80.0})
+    state, params, streams = engine.start(sc, trials=4, seed=9)
+    for _ in range(30):  # into the water, fixes taken or in flight, noise drawn
+        state, _ = engine.step(state, params, streams)
+    before = {k: v.copy() for k, v in _arrays(state).items()}
+    after, _ = engine.step(state, params, streams)
+    for key, value in _arrays(state).items():
+        np.testing.assert_array_equal(value, before[key], err_msg=key)
+    assert after.step == state.step + 1
+    assert not np.array_equal(after.vehicles.pos_m, state.vehicles.pos_m)  # the noise moved them
+    assert not np.shares_memory(after.kernel.vehicles, state.kernel.vehicles)

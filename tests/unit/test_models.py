@@ -29,7 +29,7 @@ def test_landing_is_exact(depth):
         update={"ocean": thesis_scenario("basic", 1, 0, 0, 1, 1).ocean.model_copy(update={"depth_m": depth})}
     )
     res = fleet.simulate(sc, workers=1)
-    assert (res.state.depth_m == depth).all()
+    assert (res.state.vehicles.depth_m == depth).all()
     assert res.landings["landed"].all()
     # the extended glider slows down while it steers: it takes longer than D / zdot
     assert (res.landings["landing_time_s"] >= depth - 1e-9).all()

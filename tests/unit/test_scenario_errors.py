@@ -28,7 +28,11 @@ CASES = {
     "infinity": (MINIMAL.replace("200.0", ".inf"), 6, "ocean.depth_m", "finite"),
     "bad literal": (MINIMAL.replace("model: basic", "model: rocket"), 9, "fleet.g.model", "basic"),
     "missing field": (MINIMAL.replace("    model: basic\n", ""), 8, "fleet.g.model", "missing"),
-    "bad schema version": (MINIMAL.replace("schema_version: 1", "schema_version: 2"), 1, "schema_version", "1"),
+    "bad schema version": (MINIMAL.replace("schema_version: 2", "schema_version: 3"), 1, "schema_version", "2"),
+    "old name in schema 2": (
+        MINIMAL.replace("  depth_m: 200.0\n", "  depth_m: 200.0\n  current:\n    sigma_mps: 0.1\n"),
+        8, "ocean.current.sigma_mps", "renamed to sigma_m_per_sqrt_s",
+    ),
     "duplicate key": (MINIMAL + "seed: 4\n", 12, "seed", "duplicate key (first defined on line 3)"),
     "empty file": ("", 1, "(root)", "empty"),
     "comment only": ("# nothing\n", 1, "(root)", "empty"),

@@ -73,8 +73,8 @@ def test_fractal_terrain_has_its_rms_height_and_is_seeded():
 def _grid_scenario(tmp_path, name, extra=""):
     p = tmp_path / "s.yaml"
     p.write_text(BASE.read_text().replace(
-        "    sigma_mps: 0.1\n",
-        f"    sigma_mps: 0.1\n  seafloor:\n    kind: {'mesh' if name.endswith(('.stl', '.ply', '.obj', '.glb', '.txt')) else 'grid'}\n"
+        "    sigma_m_per_sqrt_s: 0.1\n",
+        f"    sigma_m_per_sqrt_s: 0.1\n  seafloor:\n    kind: {'mesh' if name.endswith(('.stl', '.ply', '.obj', '.glb', '.txt')) else 'grid'}\n"
         f"    file: {name}\n    spacing_m: 10.0\n    origin_m: [-500.0, -500.0]\n{extra}"))  # fmt: skip
     return p
 
@@ -138,5 +138,5 @@ def test_rest_position_is_first_contact_by_fcl(name):
     lowest = body.vertices[:, 2].min()
     for _, row in res.landings.iterrows():
         origin_z = -row["rest_depth_m"] - lowest  # the mesh origin sits above its lowest point
-        at = lambda dz: narrow.collide(0, 1, [row["x_m"], row["y_m"], origin_z + dz], [0.0, 0.0, 0.0])  # noqa: E731
-        assert at(-0.02) and not at(0.02)
+        at = [narrow.collide(0, 1, [row["x_m"], row["y_m"], origin_z + dz], [0.0, 0.0, 0.0]) for dz in (-0.02, 0.02)]
+        assert at[0] and not at[1]

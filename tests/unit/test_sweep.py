@@ -23,9 +23,9 @@ BASE = SCENARIOS / "thesis" / "basic_kinematic.yaml"
 def _sweep_file(tmp_path: Path, trials: int, gains: str, sigmas: str, extra: str = "") -> Path:
     p = tmp_path / "sweep.yaml"
     p.write_text(
-        f"schema_version: 1\nname: t\nbase: {os.path.relpath(BASE, tmp_path)}\n"
+        f"schema_version: 2\nname: t\nbase: {os.path.relpath(BASE, tmp_path)}\n"
         f"trials: {trials}\nseed: 4\nset: {{ocean.depth_m: 1000.0}}\n"
-        f"grid:\n  fleet.glider.control.gain: {gains}\n  ocean.current.sigma_mps: {sigmas}\n{extra}"
+        f"grid:\n  fleet.glider.control.gain: {gains}\n  ocean.current.sigma_m_per_sqrt_s: {sigmas}\n{extra}"
     )
     return p
 
@@ -39,7 +39,7 @@ def test_grid_zip_and_ranges(tmp_path):
     cells = sw.cells()
     assert len(cells) == 2 * 3 * 2
     assert cells[0] == {
-        "fleet.glider.control.gain": 1, "ocean.current.sigma_mps": 0.0,
+        "fleet.glider.control.gain": 1, "ocean.current.sigma_m_per_sqrt_s": 0.0,
         "navigation.bearing_sigma_deg": 0.1, "time.dt_s": 1.0,
     }  # fmt: skip
     assert cells[-1]["time.dt_s"] == pytest.approx(0.1)
@@ -52,7 +52,7 @@ def test_grid_zip_and_ranges(tmp_path):
     [
         ("trials: 10", "trials: many"),
         ("grid:\n", "grid:\n  fleet.glider.colour: [1]\n"),
-        ("  ocean.current.sigma_mps: [0.1]", "  ocean.current.sigma_mps: [-0.1]"),
+        ("  ocean.current.sigma_m_per_sqrt_s: [0.1]", "  ocean.current.sigma_m_per_sqrt_s: [-0.1]"),
     ],
 )
 def test_bad_sweep_is_one_line_error(tmp_path, edit, words):
