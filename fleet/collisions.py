@@ -67,6 +67,7 @@ class Candidates(NamedTuple):
     landed_b: np.ndarray
     count: np.ndarray
     next_moving: np.ndarray  # (v + 1,) int64 scratch of the broad phase
+    depth: np.ndarray  # (v,) float scratch of the broad phase
 
     ROWS = ("trial", "a", "b", "step", "tau", "a0", "a1", "b0", "b1", "landed_a", "landed_b")
 
@@ -77,7 +78,7 @@ class Candidates(NamedTuple):
         xyz = lambda: np.zeros((m, 3))  # noqa: E731
         return cls(ints(), ints(), ints(), ints(), np.zeros(m), xyz(), xyz(), xyz(), xyz(),
                    np.zeros(m, np.bool_), np.zeros(m, np.bool_), np.zeros(1, np.int64),
-                   np.zeros(vehicles + 1, np.int64))  # fmt: skip
+                   np.zeros(vehicles + 1, np.int64), np.zeros(vehicles))  # fmt: skip
 
     def rows(self, stop: int) -> Candidates:
         """The first ``stop`` rows (copies), with their own count."""
@@ -145,18 +146,6 @@ def _store(cand, row, i, lo, hi, tau, k, veh):
 
 
 @compiled
-def _sort_by_depth(o, veh, i):
-    """Insertion sort of trial i's vehicles by depth at the step's end (they move little per step)."""
-    for q in range(1, o.shape[0]):
-        key = o[q]
-        r = q - 1
-        while r >= 0 and veh[i, o[r]].depth_m > veh[i, key].depth_m:
-            o[r + 1] = o[r]
-            r -= 1
-        o[r + 1] = key
-
-
-@compiled
 def _pair(cand, count, i, a, b, k, bodies, veh):
     """Test the pair (a, b) of trial i; store it as a candidate; return the new count."""
     ra, rb = veh[i, a], veh[i, b]
@@ -176,44 +165,68 @@ def _pair(cand, count, i, a, b, k, bodies, veh):
 
 
 @compiled
+def _sort_trial(i, t, veh, o, dep, nxt):
+    """Sort trial i's vehicles by depth at the step's end (insertion: they move little per step).
+
+    Fills ``dep`` (v,) with the sorted depths and ``nxt`` (v + 1,) with the next
+    moving vehicle at or after each position; returns the largest depth change
+    of a moving vehicle (-1 when none moves).
+    """
+    v = o.shape[0]
+    for q in range(v):
+        dep[q] = veh[i, o[q]].depth_m
+    for q in range(1, v):
+        key, kd = o[q], dep[q]
+        r = q - 1
+        while r >= 0 and dep[r] > kd:
+            o[r + 1] = o[r]
+            dep[r + 1] = dep[r]
+            r -= 1
+        o[r + 1] = key
+        dep[r + 1] = kd
+    max_move = -1.0
+    nxt[v] = v
+    for q in range(v - 1, -1, -1):
+        rv = veh[i, o[q]]
+        if _moving(rv, t):
+            nxt[q] = q
+            max_move = max(max_move, abs(rv.depth_m - rv.prev_depth_m))
+        else:
+            nxt[q] = nxt[q + 1]
+    return max_move
+
+
+@compiled
 def broad_phase(k, t, bodies, veh, order, cand):
     """Append step k's (it began at t) candidate pairs of vehicles to ``cand``; return the row count.
 
-    For each trial with a body moving in the step, vehicles are kept sorted
-    by depth (``order``, a state: insertion sort, since they move little per
-    step) and each is compared with its neighbours in depth only (sweep and
-    prune); a resting body (landed in an earlier step) is compared only with
-    moving ones. A pair whose centres' closest approach over the step (their
-    relative motion is linear) comes within the sum of the bounding radii is a
-    candidate, so motion within the step is swept. Vehicles on deck are skipped.
+    For each trial, vehicles are kept sorted by depth (``order``, a state:
+    insertion sort, since they move little per step) and each is compared with
+    its neighbours in depth only (sweep and prune); a resting body (landed in an
+    earlier step) is compared only with moving ones, and a trial in which
+    nothing moves is skipped. A pair whose centres' closest approach over the
+    step (their relative motion is linear) comes within the sum of the bounding
+    radii is a candidate, so motion within the step is swept. Vehicles on deck
+    are skipped.
     """
     n, v = veh.shape
     count = cand.count[0]
-    nxt = cand.next_moving  # (v + 1,) scratch: the next moving vehicle at or after each sorted position
+    nxt, dep = cand.next_moving, cand.depth
     for i in range(n):
-        max_move = -1.0
-        for j in range(v):
-            if _moving(veh[i, j], t):
-                max_move = max(max_move, abs(veh[i, j].depth_m - veh[i, j].prev_depth_m))
+        o = order[i]
+        max_move = _sort_trial(i, t, veh, o, dep, nxt)
         if max_move < 0.0:
             continue  # nothing moves in this trial
-        o = order[i]
-        _sort_by_depth(o, veh, i)
-        nxt[v] = v
-        for q in range(v - 1, -1, -1):
-            nxt[q] = q if _moving(veh[i, o[q]], t) else nxt[q + 1]
         for qa in range(v):
             a = o[qa]
             ra = veh[i, a]
             if ra.status == Status.PENDING:
                 continue
-            resting = not _moving(ra, t)
-            bound = bodies.reach_max_m + abs(ra.depth_m - ra.prev_depth_m) + max_move + 2.0
+            resting = nxt[qa] != qa
+            bound = dep[qa] + bodies.reach_max_m + abs(ra.depth_m - ra.prev_depth_m) + max_move + 2.0
             qb = nxt[qa + 1] if resting else qa + 1
-            while qb < v:
+            while qb < v and dep[qb] <= bound:  # sorted: past the bound, every later one is deeper still
                 b = o[qb]
-                if veh[i, b].depth_m - ra.depth_m > bound:
-                    break  # sorted: every later one is deeper still
                 if veh[i, b].status != Status.PENDING:
                     count = _pair(cand, count, i, a, b, k, bodies, veh)
                 qb = nxt[qb + 1] if resting else qb + 1

@@ -110,10 +110,12 @@ class ChannelParams(NamedTuple):
 #: channel carried a signal (busy_s), the ship's last two transmissions
 #: (tx_start_s, tx_end_s (2); the receiver is deaf then), the round-robin
 #: pointer (rr), replies the ship waits for (outstanding), interrogations sent
-#: (pings), the trial's earliest pending event (next_event_s).
+#: (pings), the trial's earliest pending event (next_event_s), and where its
+#: replies in the air lie in ``ChannelState.air`` (a ring: air_start, air_size).
 CH_TRIAL = record_dtype(
     ("next_s", "f8"), ("busy_s", "f8"), ("tx_start_s", "f8", (2,)), ("tx_end_s", "f8", (2,)),
-    ("next_event_s", "f8"), ("rr", "i8"), ("outstanding", "i8"), ("pings", "i8"),
+    ("next_event_s", "f8"), ("rr", "i8"), ("outstanding", "i8"), ("pings", "i8"), ("air_start", "i8"),
+    ("air_size", "i8"),
 )
 #: Each vehicle's side of the channel (n, v): a fix on its way down (pend_s its
 #: arrival at the vehicle, inf when none; pend_m (2) its offset from the target;
@@ -139,12 +141,20 @@ REPLY = record_dtype(
 )
 
 
+#: A reply in the air (n, v K): its arrival at the ship and where it is queued
+#: (vehicle, slot). Each trial's replies in the air are kept sorted by arrival
+#: (then vehicle, then slot), so the receiver finds the replies that overlap one
+#: arriving among its neighbours, not by scanning every queue.
+AIR = record_dtype(("rx_s", "f8"), ("j", "i8"), ("q", "i8"))
+
+
 class ChannelState(NamedTuple):
     """The channel of every trial: records per trial, per vehicle and per reply in flight."""
 
     trial: np.ndarray  # (n,) CH_TRIAL
     vehicle: np.ndarray  # (n, v) CH_VEHICLE
     reply: np.ndarray  # (n, v, K) REPLY
+    air: np.ndarray  # (n, v K) AIR: the replies in the air, a ring sorted by arrival
 
 
 def inflight_capacity(one_way_travel_s: float, cycle_s: float) -> int:
@@ -169,7 +179,7 @@ def initial_channel(cp: ChannelParams, n: int, drop_s: np.ndarray, clock_off: np
     vehicle["slot_next_s"] = first_slot
     vehicle["clock_off_s"], vehicle["clock_drift"] = clock_off, clock_drift
     vehicle["vnext_s"], vehicle["vnext_kind"] = np.inf, -1
-    return ChannelState(trial, vehicle, np.zeros((n, v, k), REPLY))
+    return ChannelState(trial, vehicle, np.zeros((n, v, k), REPLY), np.zeros((n, v * k), AIR))
 
 
 @compiled
@@ -328,6 +338,7 @@ def _ship_action(i, te, t, dt, cp, ch, veh, sx, sy):
                 cv.r_count -= 1
                 cv.lost += 1
         tr.outstanding = 0
+        tr.air_size = 0  # every reply in the air was in a queue: all are given up
     active = 0
     for j in range(v):
         if veh[i, j].status == Status.FALLING:
@@ -390,9 +401,11 @@ def _transmit(i, j, q, te, frac, cp, ch, veh, vp, sx, sy, g, one_way, sched_t):
     u_loss, u_out = uniform(g), uniform(g)
     o_x, o_y = normal(g), normal(g)
     gps_x, gps_y = normal(g), normal(g)
-    off_vertical = math.atan2(math.sqrt(dx * dx + dy * dy), pz)
+    outside = False  # the transducer's cone; a hemisphere (90 degrees) holds every point below it
+    if cp.cone_rad < 0.5 * math.pi or pz < 0.0:
+        outside = math.atan2(math.sqrt(dx * dx + dy * dy), pz) > cp.cone_rad
     p_loss = cp.loss_p * (r / cp.max_range_m) ** 2 if math.isfinite(cp.max_range_m) else 0.0
-    if r > cp.max_range_m or off_vertical > cp.cone_rad or u_loss < p_loss:
+    if r > cp.max_range_m or outside or u_loss < p_loss:
         rep.stage = EMPTY
         _remove(ch, i, j)
         ch.vehicle[i, j].lost += 1
@@ -419,23 +432,62 @@ def _transmit(i, j, q, te, frac, cp, ch, veh, vp, sx, sy, g, one_way, sched_t):
     rep.ey_m = ey - vp[j].target_m[1]
     rep.range_m = r
     rep.stage = IN_FLIGHT
+    _air_insert(ch, i, rx, j, q)
+
+
+@compiled
+def _air_insert(ch, i, rx, j, q):
+    """A reply of vehicle j (slot q) arriving at rx goes into trial i's sorted ring of replies in the air."""
+    tr, air = ch.trial[i], ch.air[i]
+    cap = air.shape[0]
+    p = tr.air_size
+    while p > 0:  # from the latest arrival back (new replies usually arrive last)
+        e = air[(tr.air_start + p - 1) % cap]
+        if e.rx_s < rx or (e.rx_s == rx and (e.j < j or (e.j == j and e.q < q))):
+            break
+        dst = air[(tr.air_start + p) % cap]
+        dst.rx_s, dst.j, dst.q = e.rx_s, e.j, e.q
+        p -= 1
+    e = air[(tr.air_start + p) % cap]
+    e.rx_s, e.j, e.q = rx, j, q
+    tr.air_size += 1
+
+
+@compiled
+def _air_remove(ch, i, j, q):
+    """Reply (j, q) leaves trial i's ring of replies in the air (it is usually the first)."""
+    tr, air = ch.trial[i], ch.air[i]
+    cap = air.shape[0]
+    p = 0
+    while p < tr.air_size:
+        e = air[(tr.air_start + p) % cap]
+        if e.j == j and e.q == q:
+            break
+        p += 1
+    if p == 0:
+        tr.air_start = (tr.air_start + 1) % cap
+    else:
+        for m in range(p, tr.air_size - 1):
+            src, dst = air[(tr.air_start + m + 1) % cap], air[(tr.air_start + m) % cap]
+            dst.rx_s, dst.j, dst.q = src.rx_s, src.j, src.q
+    tr.air_size -= 1
 
 
 @compiled
 def _overlapping(i, j, q, rx, pulse, ch, mark):
-    """In-flight replies other than (j, q) arriving within a pulse of rx; ``mark``: flag them garbled."""
-    v, k = ch.reply.shape[1], ch.reply.shape[2]
+    """Replies in the air other than (j, q) arriving within a pulse of rx; ``mark``: flag all of them garbled."""
+    tr, air = ch.trial[i], ch.air[i]
+    cap = air.shape[0]
     count = 0
-    for j2 in range(v):
-        cv = ch.vehicle[i, j2]
-        for q2 in range(cv.r_count):
-            s2 = (cv.r_head + q2) % k
-            rep = ch.reply[i, j2, s2]
-            if rep.stage == IN_FLIGHT and abs(rep.rx_s - rx) < pulse:
-                if mark:
-                    rep.garbled = 1
-                elif j2 != j or s2 != q:
-                    count += 1
+    for p in range(tr.air_size):
+        e = air[(tr.air_start + p) % cap]
+        if e.rx_s >= rx + pulse:
+            break  # sorted: every later one arrives later still
+        if abs(e.rx_s - rx) < pulse:
+            if mark:
+                ch.reply[i, e.j, e.q].garbled = 1
+            elif e.j != j or e.q != q:
+                count += 1
     return count
 
 
@@ -449,6 +501,7 @@ def _resolve(i, j, q, te, cp, ch, veh, sx, sy):
     if _overlapping(i, j, q, rx, pulse, ch, False) + 1 > cp.codes:
         garbled = True
         _overlapping(i, j, q, rx, pulse, ch, True)
+    _air_remove(ch, i, j, q)
     for w in range(2):  # the ship's own transmissions
         if rx < tr.tx_end_s[w] and rx + pulse > tr.tx_start_s[w]:
             garbled = True
