@@ -80,6 +80,14 @@ class Candidates(NamedTuple):
                    np.zeros(m, np.bool_), np.zeros(m, np.bool_), np.zeros(1, np.int64),
                    np.zeros(vehicles + 1, np.int64), np.zeros(vehicles))  # fmt: skip
 
+    def in_step_order(self) -> Candidates:
+        """The rows in the order contacts are decided: by step, vehicle pairs before obstacles, trial, a, b.
+
+        The order does not depend on how the broad phase walked the pairs; the damage draws follow it.
+        """
+        order = np.lexsort((self.b, self.a, self.trial, self.b < 0, self.step))
+        return self._replace(**{name: getattr(self, name)[order] for name in self.ROWS})
+
     def rows(self, stop: int) -> Candidates:
         """The first ``stop`` rows (copies), with their own count."""
         return self._replace(count=np.array([stop], np.int64),
@@ -198,95 +206,210 @@ def _sort_trial(i, t, veh, o, dep, nxt):
 
 @compiled
 def broad_phase(k, t, bodies, veh, order, cand):
-    """Append step k's (it began at t) candidate pairs of vehicles to ``cand``; return the row count.
+    """Append step k's (it began at t) candidate pairs of vehicles of every trial to ``cand``; return the row count.
 
-    For each trial, vehicles are kept sorted by depth (``order``, a state:
-    insertion sort, since they move little per step) and each is compared with
-    its neighbours in depth only (sweep and prune); a resting body (landed in an
-    earlier step) is compared only with moving ones, and a trial in which
-    nothing moves is skipped. A pair whose centres' closest approach over the
-    step (their relative motion is linear) comes within the sum of the bounding
-    radii is a candidate, so motion within the step is swept. Vehicles on deck
-    are skipped.
+    The whole step at once (:func:`pairs_of_trial` for each trial): the
+    engine's kernel calls the per-trial functions while a trial's records are
+    in cache; this is for redoing a step and for tests.
     """
-    n, v = veh.shape
+    for i in range(veh.shape[0]):
+        pairs_of_trial(k, t, i, bodies, veh, order[i], cand)
+    return cand.count[0]
+
+
+@compiled
+def pairs_of_trial(k, t, i, bodies, veh, o, cand):
+    """Append trial i's candidate pairs of vehicles of step k (it began at t); return the row count.
+
+    The trial's vehicles are kept sorted by depth (``o``, its row of the
+    state's ``order``: insertion sort, since they move little per step) and
+    each is compared with its neighbours in depth only (sweep and prune); a
+    resting body (landed in an earlier step) is compared only with moving
+    ones, and a trial in which nothing moves is skipped. A pair whose centres'
+    closest approach over the step (their relative motion is linear) comes
+    within the sum of the bounding radii is a candidate, so motion within the
+    step is swept. Vehicles on deck are skipped.
+    """
+    v = veh.shape[1]
     count = cand.count[0]
     nxt, dep = cand.next_moving, cand.depth
-    for i in range(n):
-        o = order[i]
-        max_move = _sort_trial(i, t, veh, o, dep, nxt)
-        if max_move < 0.0:
-            continue  # nothing moves in this trial
-        for qa in range(v):
-            a = o[qa]
-            ra = veh[i, a]
-            if ra.status == Status.PENDING:
-                continue
-            resting = nxt[qa] != qa
-            bound = dep[qa] + bodies.reach_max_m + abs(ra.depth_m - ra.prev_depth_m) + max_move + 2.0
-            qb = nxt[qa + 1] if resting else qa + 1
-            while qb < v and dep[qb] <= bound:  # sorted: past the bound, every later one is deeper still
-                b = o[qb]
-                if veh[i, b].status != Status.PENDING:
-                    count = _pair(cand, count, i, a, b, k, bodies, veh)
-                qb = nxt[qb + 1] if resting else qb + 1
+    max_move = _sort_trial(i, t, veh, o, dep, nxt)
+    if max_move < 0.0:
+        return count  # nothing moves in this trial
+    for qa in range(v):
+        a = o[qa]
+        ra = veh[i, a]
+        if ra.status == Status.PENDING:
+            continue
+        resting = nxt[qa] != qa
+        bound = dep[qa] + bodies.reach_max_m + abs(ra.depth_m - ra.prev_depth_m) + max_move + 2.0
+        qb = nxt[qa + 1] if resting else qa + 1
+        while qb < v and dep[qb] <= bound:  # sorted: past the bound, every later one is deeper still
+            b = o[qb]
+            if veh[i, b].status != Status.PENDING:
+                count = _pair(cand, count, i, a, b, k, bodies, veh)
+            qb = nxt[qb + 1] if resting else qb + 1
     cand.count[0] = count
     return count
 
 
 @compiled
 def obstacle_phase(k, bodies, veh, cand):
-    """Append step k's vehicle-obstacle candidates (swept sphere against a fixed sphere); return the count.
+    """Append step k's vehicle-obstacle candidates of every trial (:func:`obstacles_of_trial`); return the count."""
+    for i in range(veh.shape[0]):
+        obstacles_of_trial(k, i, bodies, veh, cand)
+    return cand.count[0]
 
-    A candidate's ``b`` is -1 - (obstacle index); its b ends hold the obstacle mesh's origin.
+
+@compiled
+def obstacles_of_trial(k, i, bodies, veh, cand):
+    """Append trial i's vehicle-obstacle candidates of step k (swept sphere against a fixed sphere).
+
+    A candidate's ``b`` is -1 - (obstacle index); its b ends hold the obstacle
+    mesh's origin. Returns the row count.
     """
     obstacles = bodies.obstacles
-    n, v = veh.shape
+    v = veh.shape[1]
     m = cand.trial.shape[0]
     count = cand.count[0]
-    for i in range(n):
-        for a in range(v):
-            ra = veh[i, a]
-            if ra.status == Status.PENDING or (ra.status == Status.LANDED and ra.prev_depth_m == ra.depth_m):
-                continue  # on deck, or resting on the bottom since an earlier step
-            za0, za1 = -ra.prev_depth_m, -ra.depth_m
-            for o in range(obstacles.shape[0]):
-                ox, oy, oz, ro = obstacles[o, 0], obstacles[o, 1], obstacles[o, 2], obstacles[o, 3]
-                reach = bodies.radius_m[a] + ro
-                if min(za0, za1) - oz > reach or oz - max(za0, za1) > reach:
-                    continue
-                d, tau = closest_approach(ra.prev_pos_m[0], ra.prev_pos_m[1], za0, ra.pos_m[0], ra.pos_m[1], za1,
-                                          ox, oy, oz, ox, oy, oz)  # fmt: skip
-                if d < reach:
-                    if count < m:
-                        cand.trial[count], cand.a[count], cand.b[count] = i, a, -1 - o
-                        cand.tau[count], cand.step[count] = tau, k
-                        _put(cand.a0, count, ra, True)
-                        _put(cand.a1, count, ra, False)
-                        for c in range(3):
-                            cand.b0[count, c] = obstacles[o, 4 + c]
-                            cand.b1[count, c] = obstacles[o, 4 + c]
-                        cand.landed_a[count] = ra.status == Status.LANDED
-                        cand.landed_b[count] = False
-                    count += 1
+    for a in range(v):
+        ra = veh[i, a]
+        if ra.status == Status.PENDING or (ra.status == Status.LANDED and ra.prev_depth_m == ra.depth_m):
+            continue  # on deck, or resting on the bottom since an earlier step
+        za0, za1 = -ra.prev_depth_m, -ra.depth_m
+        for o in range(obstacles.shape[0]):
+            ox, oy, oz, ro = obstacles[o, 0], obstacles[o, 1], obstacles[o, 2], obstacles[o, 3]
+            reach = bodies.radius_m[a] + ro
+            if min(za0, za1) - oz > reach or oz - max(za0, za1) > reach:
+                continue
+            d, tau = closest_approach(ra.prev_pos_m[0], ra.prev_pos_m[1], za0, ra.pos_m[0], ra.pos_m[1], za1,
+                                      ox, oy, oz, ox, oy, oz)  # fmt: skip
+            if d < reach:
+                if count < m:
+                    cand.trial[count], cand.a[count], cand.b[count] = i, a, -1 - o
+                    cand.tau[count], cand.step[count] = tau, k
+                    _put(cand.a0, count, ra, True)
+                    _put(cand.a1, count, ra, False)
+                    for c in range(3):
+                        cand.b0[count, c] = obstacles[o, 4 + c]
+                        cand.b1[count, c] = obstacles[o, 4 + c]
+                    cand.landed_a[count] = ra.status == Status.LANDED
+                    cand.landed_b[count] = False
+                count += 1
     cand.count[0] = count
     return count
 
 
-def _no_bodies(bodies, k, t, veh, order, cand):
+#: How far apart in depth (beyond the bodies' reach) the clearance of a trial
+#: looks for its closest pair (m); pairs further apart count as this far.
+CLEARANCE_HORIZON_M = 30.0
+
+
+class BroadState(NamedTuple):
+    """The broad phase's state per trial: its vehicles sorted by depth and the clearance left.
+
+    ``clear_m`` (n,): a lower bound on how much any pair that could touch
+    (one of them moving) may still close before it can be a candidate;
+    each step spends what the bodies' motion could close, and the trial is
+    checked in full only when none is left, or when a vehicle dropped or
+    landed. A skipped step is one in which the full check provably finds
+    nothing, so skipping changes no result.
+    """
+
+    order: np.ndarray  # (n, v) int64
+    clear_m: np.ndarray  # (n,) float64
+
+    @classmethod
+    def start(cls, n: int, v: int) -> BroadState:
+        return cls(np.tile(np.arange(v, dtype=np.int64), (n, 1)), np.zeros(n))
+
+
+@compiled
+def _closing(i, t, veh):
+    """The most any pair of trial i's bodies can have closed over the step (m); -1 when nothing moves.
+
+    Horizontally each body moved at most |dx| + |dy|, so a pair closed by at most
+    twice the largest; vertically, by the spread of the depth changes (resting
+    bodies changed by 0). The motion within a step is linear, so every instant
+    of it is bounded too.
+    """
+    dh, lo, hi = 0.0, 0.0, 0.0
+    moving = False
+    for j in range(veh.shape[1]):
+        r = veh[i, j]
+        if r.status == Status.PENDING:
+            continue
+        if _moving(r, t):
+            moving = True
+        dh = max(dh, abs(r.pos_m[0] - r.prev_pos_m[0]) + abs(r.pos_m[1] - r.prev_pos_m[1]))
+        dz = r.depth_m - r.prev_depth_m
+        lo = min(lo, dz)
+        hi = max(hi, dz)
+    if not moving:
+        return -1.0
+    return max(2.0 * dh, hi - lo)
+
+
+@compiled
+def _clearance(i, t, bodies, veh, o, dep, nxt):
+    """How far trial i's closest pair that could touch is from touching, at the step's end (m).
+
+    A pair's gap is the larger of its horizontal and vertical distance, less
+    the sum of their bounding radii; pairs of two resting bodies never touch and
+    are left out, pairs over :data:`CLEARANCE_HORIZON_M` apart in depth count
+    as that. Uses the sorted depths of :func:`_sort_trial`.
+    """
+    v = o.shape[0]
+    gap = CLEARANCE_HORIZON_M
+    reach_max = bodies.reach_max_m
+    for qa in range(v):
+        a = o[qa]
+        ra = veh[i, a]
+        if ra.status == Status.PENDING:
+            continue
+        resting = nxt[qa] != qa
+        qb = qa + 1
+        while qb < v and dep[qb] - dep[qa] < CLEARANCE_HORIZON_M + reach_max:
+            b = o[qb]
+            rb = veh[i, b]
+            if rb.status != Status.PENDING and not (resting and nxt[qb] != qb):
+                dx, dy = rb.pos_m[0] - ra.pos_m[0], rb.pos_m[1] - ra.pos_m[1]
+                apart = max(math.sqrt(dx * dx + dy * dy), dep[qb] - dep[qa])
+                gap = min(gap, apart - bodies.radius_m[a] - bodies.radius_m[b])
+            qb += 1
+    return gap - 1e-6  # a margin for rounding
+
+
+def _no_bodies(bodies, k, t, i, veh, broad, cand, dirty):
     return 0
 
 
 @optional(_no_bodies)
-def detect_contacts(bodies, k, t, veh, order, cand):
-    """The broad phase of step k (begun at t): candidates between vehicles and with obstacles.
+def detect_contacts(bodies, k, t, i, veh, broad, cand, dirty):
+    """The broad phase of trial i in step k (begun at t): candidates between vehicles and with obstacles.
 
-    Returns how many candidates the step added (0 without bodies to check).
+    Returns how many candidates it added (0 without bodies to check). The
+    pairs are checked in full only when the trial's clearance
+    (:class:`BroadState`) is spent or ``dirty`` (a vehicle dropped or
+    landed). Rows come trial by trial; :meth:`Candidates.in_step_order` gives
+    the order contacts are decided in.
     """
     before = cand.count[0]
-    broad_phase(k, t, bodies, veh, order, cand)
+    left = -1.0
+    if not dirty:
+        closing = _closing(i, t, veh)
+        if closing < 0.0:
+            left = broad.clear_m[i]  # nothing moves: nothing closes (and no pair is checked)
+        else:
+            left = broad.clear_m[i] - closing
+    if left > 0.0:
+        broad.clear_m[i] = left
+    else:
+        o = broad.order[i]
+        pairs_of_trial(k, t, i, bodies, veh, o, cand)
+        broad.clear_m[i] = _clearance(i, t, bodies, veh, o, cand.depth, cand.next_moving)
     if bodies.obstacles.shape[0] > 0:
-        obstacle_phase(k, bodies, veh, cand)
+        obstacles_of_trial(k, i, bodies, veh, cand)
     return cand.count[0] - before
 
 

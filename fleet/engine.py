@@ -28,7 +28,7 @@ import numpy as np
 from fleet import constants as C
 from fleet._random import give, take
 from fleet.acoustics.channel import initial_channel
-from fleet.collisions import Candidates, Contact, Contacts, broad_phase, obstacle_phase
+from fleet.collisions import BroadState, Candidates, Contact, Contacts, broad_phase, obstacle_phase
 from fleet.kernel import advance
 from fleet.ocean.currents import Water, init_field
 from fleet.params import Params, build_params
@@ -46,6 +46,7 @@ from fleet.state import (
     copy_record,
 )
 from fleet.state import held_fix as _held_fix
+from fleet.state import zeros as state_zeros
 
 #: Candidate rows a rollout buffers before the narrow phase decides them (per vehicle, at least).
 ROLLOUT_CANDIDATES = 64
@@ -120,7 +121,7 @@ def initial_state(params: Params, trials: int, streams: Streams) -> FleetState:
     ship = np.zeros(n, SHIP)
     ship["pos_m"] = ship["prev_m"] = p.ship.track_m[0] + wander
     ship["wander_m"] = wander
-    veh = np.zeros((n, v), VEHICLE)
+    veh = state_zeros((n, v), VEHICLE)
     veh["pos_m"] = veh["prev_pos_m"] = p.vehicles["release_m"]
     veh["next_fix_s"] = p.vehicles["drop_s"] + p.config.first_fix_s
     for name in ("fix_valid_s", "first_fix_s", "last_fix_s", "landing_time_s", "impact_speed_mps",
@@ -136,8 +137,8 @@ def initial_state(params: Params, trials: int, streams: Streams) -> FleetState:
     channel = None
     if p.channel is not None:
         channel = initial_channel(p.channel, n, p.vehicles["drop_s"], offsets, drift_rate * signs)
-    order = np.tile(np.arange(v, dtype=np.int64), (n, 1)) if p.bodies is not None else None
-    return FleetState(step=0, dt_s=p.config.dt_s, kernel=Kernel(veh, ship, channel, water, order))
+    broad = BroadState.start(n, v) if p.bodies is not None else None
+    return FleetState(step=0, dt_s=p.config.dt_s, kernel=Kernel(veh, ship, channel, water, broad))
 
 
 def start(scenario: Scenario, trials: int | None = None, seed: int | None = None) -> tuple[FleetState, Params, Streams]:
@@ -221,14 +222,14 @@ def _contacts(params: Params, state: FleetState, cand: Candidates, judge: Contac
             getattr(bigger, name)[:keep] = getattr(cand, name)[:keep]
         bigger.count[0] = keep
         k, bodies = state.kernel, params.kernel.bodies
-        broad_phase(last, last * params.dt_s, bodies, k.vehicles, k.order.copy(), bigger)
+        broad_phase(last, last * params.dt_s, bodies, k.vehicles, k.broad.order.copy(), bigger)
         if len(bodies.obstacles):
             obstacle_phase(last, bodies, k.vehicles, bigger)
         rows = bigger.rows(int(bigger.count[0]))
     else:
         rows = cand.rows(found)
     cand.count[0] = 0
-    return judge.decide(rows, state.touching, state.vehicles.damaged, rng, first_trial)
+    return judge.decide(rows.in_step_order(), state.touching, state.vehicles.damaged, rng, first_trial)
 
 
 def _judge(params: Params) -> Contacts | None:

@@ -5,8 +5,8 @@ single step is ``k_end = k0 + 1``). Each step, for each trial: ``move_ship``,
 ``move_water``, then for each vehicle in the water ``estimate`` (the angle
 from the fix it holds), ``control``, ``move`` and ``land``, then the channel's
 events (``deliver_fixes``), then ``take_fixes``: the fixes due by the step's
-end reach the vehicles, for the next step's law; after every trial,
-``detect_contacts`` (the broad phase).
+end reach the vehicles, for the next step's law; then ``detect_contacts``
+(the broad phase), while the trial's records are still in cache.
 
 Features are records that are None when a scenario does not use them (the
 channel, terrain, the shared current, the depth profile, bodies to check,
@@ -64,6 +64,7 @@ def advance(k0, k_end, p, s, cand, streams, commands, stop_on_contact):
         while dropped < v and vp[dropped].drop_s < end_t:
             dropped += 1
         busy = (v - dropped) * n
+        found = 0
         wa, wb = wander_coefficients(p.ship, dt)
         ship_moves = wb > 0.0 or p.ship.track_s.shape[0] > 1
         for i in range(n):
@@ -75,8 +76,8 @@ def advance(k0, k_end, p, s, cand, streams, commands, stop_on_contact):
             busy += falling
             deliver_fixes(p.channel, i, t, dt, dirty, s.channel, veh, s.ship, vp, streams.channel)
             take_fixes(s.channel, i, end_t, dropped, p.config, vp, veh, s.ship[i], streams.measurement)
+            found += detect_contacts(p.bodies, k, t, i, veh, s.broad, cand, dirty)
         k += 1
-        found = detect_contacts(p.bodies, k - 1, t, veh, s.order, cand)
         if found > 0 and (stop_on_contact or cand.count[0] > cand.trial.shape[0] // 2):
             break
         if busy == 0:

@@ -40,9 +40,40 @@ class Status(enum.IntEnum):
 FALLING, LANDED, TIMED_OUT, PENDING = (int(s) for s in Status)
 
 
-def record_dtype(*fields) -> np.dtype:
-    """An aligned structured dtype from (name, type[, shape]) fields: one record per vehicle (or trial)."""
-    return np.dtype(list(fields), align=True)
+CACHE_LINE = 64  # bytes
+
+
+def record_dtype(*fields, lines: bool = False) -> np.dtype:
+    """An aligned structured dtype from (name, type[, shape]) fields: one record per vehicle (or trial).
+
+    ``lines``: pad the record to whole cache lines, so that in an array made
+    by :func:`zeros` its first fields share the fewest lines (the kernel's
+    hot fields come first: a step touches two lines of a falling vehicle,
+    not the whole record).
+    """
+    dtype = np.dtype(list(fields), align=True)
+    if not lines:
+        return dtype
+    size = -(-dtype.itemsize // CACHE_LINE) * CACHE_LINE
+    names = dtype.names
+    return np.dtype({"names": names, "formats": [dtype.fields[f][0] for f in names],
+                     "offsets": [dtype.fields[f][1] for f in names], "itemsize": size, "aligned": True})  # fmt: skip
+
+
+def zeros(shape, dtype: np.dtype) -> np.ndarray:
+    """``np.zeros`` whose data starts on a cache line (records padded by ``lines`` then never straddle two)."""
+    dtype = np.dtype(dtype)
+    nbytes = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
+    raw = np.zeros(nbytes + CACHE_LINE, np.uint8)
+    start = -raw.ctypes.data % CACHE_LINE
+    return raw[start : start + nbytes].view(dtype).reshape(shape)
+
+
+def copy_array(a: np.ndarray) -> np.ndarray:
+    """A copy of a, cache-line aligned like :func:`zeros`."""
+    out = zeros(a.shape, a.dtype)
+    out[...] = a
+    return out
 
 
 #: Every vehicle of every trial: a structured array (n, v) of these records (SI units).
@@ -69,14 +100,17 @@ def record_dtype(*fields) -> np.dtype:
 #: spread); damaged (steering lost in a collision); legs_failed (the legs will
 #: not deploy).
 VEHICLE = record_dtype(
+    # what every step of a falling vehicle reads and writes: the first two cache lines
+    ("status", "i1"), ("damaged", "i1"), ("legs_failed", "?"), ("fixes", "i4"),
     ("pos_m", "f8", (2,)), ("depth_m", "f8"), ("prev_pos_m", "f8", (2,)), ("prev_depth_m", "f8"),
-    ("vel_mps", "f8", (2,)), ("dive_mps", "f8"), ("meas_rad", "f8", (2,)), ("filt_rad", "f8", (2,)),
-    ("next_fix_s", "f8"), ("fix_off_m", "f8", (2,)), ("fix_valid_s", "f8"), ("fix_ship_m", "f8", (2,)),
-    ("fix_depth_m", "f8"), ("fixes", "i8"),
+    ("vel_mps", "f8", (2,)), ("dive_mps", "f8"), ("filt_rad", "f8", (2,)), ("nominal_mps", "f8"),
+    ("fix_off_m", "f8", (2,)), ("next_fix_s", "f8"),
+    # what a fix or a touchdown changes
+    ("meas_rad", "f8", (2,)), ("fix_valid_s", "f8"), ("fix_ship_m", "f8", (2,)), ("fix_depth_m", "f8"),
     ("first_fix_s", "f8"), ("last_fix_s", "f8"), ("max_gap_s", "f8"), ("age_sum_s", "f8"), ("held_s", "f8"),
     ("landing_time_s", "f8"), ("impact_speed_mps", "f8"), ("impact_energy_j", "f8"), ("floor_depth_m", "f8"),
-    ("slope_deg", "f8"), ("tilt_deg", "f8"), ("nominal_mps", "f8"),
-    ("status", "i1"), ("damaged", "i1"), ("legs_failed", "?"),
+    ("slope_deg", "f8"), ("tilt_deg", "f8"),
+    lines=True,
 )
 
 #: The ship of each trial, a structured array (n,): true position at the step's
@@ -112,14 +146,14 @@ class Kernel(NamedTuple):
     ship: np.ndarray  # (n,) SHIP records
     channel: Any  # fleet.acoustics.channel.ChannelState | None
     water: Any  # fleet.ocean.currents.Water | None
-    order: Any  # (n, v) int64: each trial's vehicles sorted by depth (the broad phase), or None
+    broad: Any  # fleet.collisions.BroadState (vehicles sorted by depth, clearance) | None
 
 
 def copy_record(rec):
     """A deep copy of a record of arrays (None stays None)."""
     if rec is None:
         return None
-    return type(rec)(*(np.copy(a) if isinstance(a, np.ndarray) else copy_record(a) if isinstance(a, tuple) else a
+    return type(rec)(*(copy_array(a) if isinstance(a, np.ndarray) else copy_record(a) if isinstance(a, tuple) else a
                        for a in rec))  # fmt: skip
 
 

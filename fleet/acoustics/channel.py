@@ -17,7 +17,8 @@ events that fall inside a step [t, t + dt) are processed in time order:
 Vehicle positions inside the step are interpolated linearly between the step's
 start and end. Each vehicle keeps its earliest pending event, and each trial
 the earliest of all, so a step in which nothing happens costs one comparison
-per trial; an event costs a scan over the trial's vehicles. Ties go to the
+per trial; an event costs a scan over the trial's vehicles (measured faster
+than a heap at tens of vehicles). Ties go to the
 ship, then to the lowest vehicle, then to a vehicle's one-way slot before its
 replies in queue order (part of the reproducibility contract: the channel
 stream's draws follow this order).
@@ -39,7 +40,7 @@ import numpy as np
 from fleet._jit import compiled, optional
 from fleet._random import normal, uniform
 from fleet.modes import ModeEnum
-from fleet.state import Status, record_dtype
+from fleet.state import Status, record_dtype, zeros
 
 
 class Timing(ModeEnum):
@@ -126,10 +127,12 @@ CH_TRIAL = record_dtype(
 #: pending event (vnext_s, vnext_kind, vnext_slot), and its reply queue (a ring
 #: of K replies from r_head, r_count of them).
 CH_VEHICLE = record_dtype(
-    ("pend_s", "f8"), ("pend_m", "f8", (2,)), ("pend_valid_s", "f8"), ("lat_sum_s", "f8"),
-    ("slot_next_s", "f8"), ("clock_off_s", "f8"), ("clock_drift", "f8"), ("vnext_s", "f8"),
-    ("lost", "i8"), ("garbled", "i8"), ("lat_n", "i8"), ("vnext_slot", "i8"), ("r_count", "i8"), ("r_head", "i8"),
-    ("awaiting", "i1"), ("vnext_kind", "i1"),
+    # read every step (the fix on its way, the next event): the first cache line
+    ("pend_s", "f8"), ("vnext_s", "f8"), ("pend_m", "f8", (2,)), ("pend_valid_s", "f8"),
+    ("vnext_slot", "i4"), ("r_count", "i4"), ("r_head", "i4"), ("awaiting", "i1"), ("vnext_kind", "i1"),
+    ("lat_sum_s", "f8"), ("slot_next_s", "f8"), ("clock_off_s", "f8"), ("clock_drift", "f8"),
+    ("lost", "i8"), ("garbled", "i8"), ("lat_n", "i8"),
+    lines=True,
 )
 #: A reply (n, v, K): transmit time, arrival at the ship, validity (the
 #: measurement), the measured offset from the target (ex_m, ey_m), request time
@@ -174,7 +177,7 @@ def initial_channel(cp: ChannelParams, n: int, drop_s: np.ndarray, clock_off: np
     trial["next_s"] = (0.0 if cp.downlink else math.inf) if cp.scheduler == Scheduler.slots else 0.0
     trial["tx_start_s"] = trial["tx_end_s"] = -np.inf
     trial["next_event_s"] = -np.inf
-    vehicle = np.zeros((n, v), CH_VEHICLE)
+    vehicle = zeros((n, v), CH_VEHICLE)
     vehicle["pend_s"] = np.inf
     vehicle["slot_next_s"] = first_slot
     vehicle["clock_off_s"], vehicle["clock_drift"] = clock_off, clock_drift
@@ -220,7 +223,7 @@ def deliver_fixes(cp, i, t, dt, dirty, ch, veh, ship, vp, g):
     sh = ship[i]
     for _ in range(MAX_EVENTS_PER_STEP):
         te, kind, jj, kk = tr.next_s, SHIP, -1, -1
-        for j in range(v):
+        for j in range(v):  # a scan: over tens of vehicles, faster than keeping a heap
             cv = ch.vehicle[i, j]
             if cv.vnext_s < te:
                 te, kind, jj, kk = cv.vnext_s, cv.vnext_kind, j, cv.vnext_slot

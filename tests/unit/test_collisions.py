@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fleet
+from fleet import engine
 from fleet.collisions import BodyParams, Candidates, Contacts, NarrowPhase, broad_phase
 from fleet.scenario import validate_data
 from fleet.scenario.schema import BodyConfig
@@ -171,3 +172,23 @@ def test_obstacle_mesh_must_be_watertight(tmp_path):
     r = CliRunner().invoke(app, ["validate", str(path)])
     assert r.exit_code == 2 and r.stderr.count("\n") == 1
     assert "ocean.seafloor.obstacles.1" in r.stderr and "not watertight" in r.stderr
+
+
+@pytest.mark.parametrize("name, over", [("row_drop_5s.yaml", {"ocean.depth_m": 1200.0}),
+                                        ("row_drop_120s.yaml", {"ocean.depth_m": 600.0})])  # fmt: skip
+def test_skipping_steps_on_clearance_misses_no_contact(name, over):
+    """The broad phase skips a trial while its clearance lasts; checking every step finds the same contacts."""
+    sc = fleet.load_scenario(SCENARIOS / "fleet" / name, overrides=over)
+    state, params, streams = engine.start(sc, 6, 3)
+    skipped = 0
+    while not engine.done(state):
+        state, _ = engine.step(state, params, streams)
+        skipped += int((state.kernel.broad.clear_m > 0).sum())  # trials whose next step may be skipped
+        state.kernel.broad.clear_m[:] = 0.0  # force the full check every step
+    forced = engine.results(state, params)
+    ref = fleet.simulate(sc, trials=6, seed=3, workers=1)
+    assert skipped > 0  # the skip was available, so the reference run took it
+    pd.testing.assert_frame_equal(forced.collisions, ref.collisions, check_exact=True)
+    pd.testing.assert_frame_equal(forced.landings, ref.landings, check_exact=True)
+    if name == "row_drop_5s.yaml":
+        assert len(ref.collisions) > 0
