@@ -1,21 +1,30 @@
-"""Throughput of the thesis basic kinematic model: vehicle-steps per second.
+"""Throughput of the thesis basic kinematic model, in vehicle-steps and axis-steps per second.
 
 Times, in one run on the same machine:
   * a plain vectorised numpy implementation of the same 2-D equations
     (a Python loop over time, numpy over trials) -- the baseline;
   * fleet's engine in-process at 10,000 and 200,000 trials, 1 and 2 workers;
   * ``fleet run`` as a whole process (import, compile cache, run, write files)
-    at 200,000 trials with 2 workers.
+    at 200,000 trials with 2 workers, for this tree and, with ``--against
+    REV``, for the tree of git revision REV checked out beside it (a
+    temporary worktree), alternating the two ``--repeats`` times and keeping
+    each one's best.
+A vehicle-step advances one vehicle in 2-D (east and north) by one time step;
+an axis-step is one axis of it (the study's 1-D figures): twice as many.
 Figures are quoted as ratios to the baseline measured in the same run, since
 machines here are shared and noisy.
 
-    python benchmarks/kinematic.py [--quick]
+    python benchmarks/kinematic.py [--quick] [--against REV] [--repeats N]
+
+REV defaults to 6bdcc33, the last commit before the engine was opened
+(issue 9); pass ``--against none`` to skip it.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import subprocess
 import sys
 import tempfile
@@ -25,7 +34,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIO = ROOT / "scenarios" / "thesis" / "basic_kinematic.yaml"
+SCENARIO = Path("scenarios") / "thesis" / "basic_kinematic.yaml"
+BEFORE_ENGINE = "6bdcc33"
 
 
 def numpy_baseline(trials: int, seed: int = 1) -> float:
@@ -59,31 +69,49 @@ def engine_rate(trials: int, workers: int) -> float:
     import fleet
     from fleet import engine
 
-    sc = fleet.load_scenario(SCENARIO)
+    sc = fleet.load_scenario(ROOT / SCENARIO)
     engine.run(sc, trials=min(trials, 1000), workers=1)  # compile / load cache
     start = time.perf_counter()
     _, state = engine.run(sc, trials=trials, workers=workers)
     elapsed = time.perf_counter() - start
-    steps = int(np.round(np.nanmean(state.landing_time_s) / sc.time.dt_s))
-    return trials * state.vehicles * steps / elapsed
+    steps = int(np.round(np.nanmean(state.vehicles.landing_time_s) / sc.time.dt_s))
+    return trials * state.vehicle_count * steps / elapsed
 
 
-def process_rate(trials: int, workers: int) -> tuple[float, float]:
+def process_seconds(tree: Path, trials: int, workers: int) -> float:
+    """Wall time of ``fleet run`` of tree's own thesis scenario, as a fresh process (its compile cache warm)."""
+    env = dict(os.environ, PYTHONPATH=str(tree))
     with tempfile.TemporaryDirectory() as out:
-        cmd = [
-            sys.executable, "-m", "fleet", "run", str(SCENARIO), "--trials", str(trials),
-            "--workers", str(workers), "--out", out, "--quiet",
-        ]  # fmt: skip
-        subprocess.run(cmd[:5] + ["--trials", "1000", "--out", out, "--quiet"], check=True)
+        cmd = [sys.executable, "-m", "fleet", "run", str(tree / SCENARIO), "--trials", str(trials),
+               "--workers", str(workers), "--out", out, "--quiet"]  # fmt: skip
         start = time.perf_counter()
-        subprocess.run(cmd, check=True)
-        elapsed = time.perf_counter() - start
-    return trials * 4000 / elapsed, elapsed
+        subprocess.run(cmd, check=True, env=env, cwd=tree)
+        return time.perf_counter() - start
+
+
+def warm(tree: Path) -> None:
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    with tempfile.TemporaryDirectory() as out:
+        subprocess.run([sys.executable, "-m", "fleet", "run", str(tree / SCENARIO), "--trials", "1000",
+                        "--out", out, "--quiet"], check=True, env=env, cwd=tree)  # fmt: skip
+
+
+def checkout(rev: str, where: Path) -> Path | None:
+    """A worktree of rev (detached) in where, or None (with a note) when git cannot give one."""
+    tree = where / "tree"
+    done = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), rev],
+                          capture_output=True, text=True)  # fmt: skip
+    if done.returncode != 0:
+        print(f"note: no worktree of {rev} ({done.stderr.strip().splitlines()[-1]}); comparison skipped")
+        return None
+    return tree
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="10,000 trials only")
+    ap.add_argument("--quick", action="store_true", help="20,000 trials at most")
+    ap.add_argument("--against", default=BEFORE_ENGINE, help="git revision to compare `fleet run` with, or none")
+    ap.add_argument("--repeats", type=int, default=3, help="alternating whole-process runs of each tree")
     args = ap.parse_args()
     big = 20_000 if args.quick else 200_000
     rows = []
@@ -94,12 +122,32 @@ def main() -> None:
     for trials in (10_000, big):
         for w in (1, 2):
             rows.append((f"fleet engine, {trials:,} trials, {w} worker(s)", engine_rate(trials, w)))
-    rate, elapsed = process_rate(big, 2)
-    rows.append((f"`fleet run` whole process, {big:,} trials, 2 workers ({elapsed:.1f} s)", rate))
+    with tempfile.TemporaryDirectory() as tmp:
+        trees = {"this tree": ROOT}
+        if args.against.lower() != "none":
+            other = checkout(args.against, Path(tmp))
+            if other is not None:
+                trees[args.against] = other
+        try:
+            for tree in trees.values():
+                warm(tree)
+            best = {label: math.inf for label in trees}
+            for _ in range(args.repeats):
+                for label, tree in trees.items():
+                    best[label] = min(best[label], process_seconds(tree, big, 2))
+        finally:
+            if len(trees) > 1:
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(trees[args.against])],
+                               capture_output=True)  # fmt: skip
+    for label, seconds in best.items():
+        rows.append((f"`fleet run` whole process, {label}, {big:,} trials, 2 workers ({seconds:.1f} s)",
+                     big * 4000 / seconds))  # fmt: skip
     base = max(base_small, base_big)
-    print(f"{'implementation':<62} {'vehicle-steps/s':>16} {'x numpy':>8}")
+    print(f"{'implementation':<78} {'vehicle-steps/s':>16} {'axis-steps/s':>13} {'x numpy':>8}")
     for name, r in rows:
-        print(f"{name:<62} {r:>16.3e} {r / base:>8.2f}")
+        print(f"{name:<78} {r:>16.3e} {2 * r:>13.3e} {r / base:>8.2f}")
+    if len(best) > 1:
+        print(f"`fleet run` whole process: this tree / {args.against} = {best[args.against] / best['this tree']:.2f}")
 
 
 if __name__ == "__main__":
