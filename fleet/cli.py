@@ -129,6 +129,7 @@ def run(
         _fail(InputError(str(scenario or "default"), None, f"fleet.{external[0]}.control.law",
                          "'external' needs a controller: drive it with fleet.engine.step(..., commands=...) "
                          "or the multi-agent environment, not fleet run"))  # fmt: skip
+    _import_writers_meanwhile()
     with _progress(f"{sc.name}", quiet) as update:
         res = simulate(sc, trials=trials, seed=seed, workers=workers, progress=update, log_trials=logged)
     elapsed = time.perf_counter() - start
@@ -144,6 +145,20 @@ def run(
         paths["plots"] = plot_run(out)
     if not quiet:
         _print_summary(res.summary, elapsed, paths)
+
+
+def _import_writers_meanwhile() -> None:
+    """Import pandas and pyarrow (the results' writers) in a thread while the kernel runs (it releases the GIL)."""
+    import threading
+
+    def load() -> None:
+        try:
+            import pandas  # noqa: F401
+            import pyarrow.parquet  # noqa: F401
+        except ImportError:  # reported, if it matters, where they are used
+            pass
+
+    threading.Thread(target=load, name="fleet-import", daemon=True).start()
 
 
 def _log_list(text: str | None, trials: int, mcap: bool, plots: bool) -> list[int] | None:

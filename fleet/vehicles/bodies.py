@@ -129,20 +129,30 @@ def envelope(body) -> tuple[float, float]:
 def ellipsoid_added_mass_coefficients(length_m: float, diameter_m: float) -> tuple[float, float]:
     """(k_axial, k_lateral) of an ellipsoid of revolution (Lamb 1932, sections 114-115).
 
-    With semi-axes a (along the axis) and b = c, Lamb's integral for the axis of
-    semi-axis s is alpha_s = a b c int_0^inf dl / ((s^2 + l) sqrt((a^2 + l)(b^2 + l)(c^2 + l))),
-    and the added mass moving along that axis is k rho V with k = alpha / (2 - alpha).
+    With semi-axes a (along the axis) and b = c, Lamb's integrals are
+    alpha_s = a b c int_0^inf dl / ((s^2 + l) sqrt((a^2 + l)(b^2 + l)(c^2 + l)))
+    for the axis of semi-axis s, and the added mass moving along that axis is
+    k rho V with k = alpha / (2 - alpha). For a spheroid they have closed
+    forms in its eccentricity e (alpha_axial + 2 alpha_lateral = 2):
+    prolate (a > b, e^2 = 1 - b^2/a^2, L = ln((1 + e) / (1 - e))):
+    alpha_axial = 2 (1 - e^2) / e^3 (L / 2 - e), alpha_lateral = 1/e^2 - (1 - e^2) L / (2 e^3);
+    oblate (a < b, e^2 = 1 - a^2/b^2): alpha_axial = 2 / e^2 (1 - sqrt(1 - e^2) asin(e) / e),
+    alpha_lateral = sqrt(1 - e^2) asin(e) / e^3 - (1 - e^2) / e^2. A sphere has 2/3 on every axis.
     """
-    from scipy.integrate import quad
-
     a, b = 0.5 * length_m, 0.5 * diameter_m
-
-    def alpha(s: float) -> float:
-        f = lambda lam: 1.0 / ((s * s + lam) * math.sqrt((a * a + lam) * (b * b + lam) ** 2))  # noqa: E731
-        return a * b * b * quad(f, 0.0, math.inf, limit=200)[0]
-
-    aa, ab = alpha(a), alpha(b)
-    return aa / (2.0 - aa), ab / (2.0 - ab)
+    if abs(a - b) <= 1e-9 * max(a, b):
+        axial = lateral = 2.0 / 3.0
+    elif a > b:
+        e = math.sqrt(1.0 - (b / a) ** 2)
+        log = math.log((1.0 + e) / (1.0 - e))
+        axial = 2.0 * (1.0 - e * e) / e**3 * (0.5 * log - e)
+        lateral = 1.0 / (e * e) - (1.0 - e * e) / (2.0 * e**3) * log
+    else:
+        e = math.sqrt(1.0 - (a / b) ** 2)
+        root = math.sqrt(1.0 - e * e)
+        axial = 2.0 / (e * e) * (1.0 - root * math.asin(e) / e)
+        lateral = root * math.asin(e) / e**3 - (1.0 - e * e) / (e * e)
+    return axial / (2.0 - axial), lateral / (2.0 - lateral)
 
 
 def added_mass_kg(body, density_kg_per_m3: float) -> tuple[float, float]:
