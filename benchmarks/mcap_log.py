@@ -1,4 +1,4 @@
-"""What logging costs: `fleet run` with and without --mcap, 16 gliders, 4000 m, 1 trial logged.
+"""What logging costs: `fleet run` with and without --mcap, 16 gliders, 4000 m, 1 trial logged (no collision checks).
 
     python benchmarks/mcap_log.py [--repeat 3]
 
@@ -20,8 +20,10 @@ SCENARIO = ROOT / "scenarios" / "thesis" / "basic_kinematic.yaml"
 
 
 def timed(extra: list[str], out: str) -> float:
+    # collision checks off: sixteen bodies released at one point touch all the way down, and fcl would
+    # time their contacts, not the log
     cmd = [sys.executable, "-m", "fleet", "run", str(SCENARIO), "--set", "fleet.glider.count=16",
-           "--trials", "1000", "--out", out, "-q", *extra]  # fmt: skip
+           "--set", "collisions.enabled=false", "--trials", "1000", "--out", out, "-q", *extra]  # fmt: skip
     start = time.perf_counter()
     subprocess.run(cmd, check=True)
     return time.perf_counter() - start

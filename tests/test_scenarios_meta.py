@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 import fleet
@@ -12,8 +14,16 @@ ALL = sorted(p for p in SCENARIOS.rglob("*.yaml") if "sweeps" not in p.parts)
 SWEEPS = sorted((SCENARIOS / "sweeps").glob("*.yaml"))
 
 
-def test_there_are_scenarios():
-    assert len(ALL) >= 3
+def test_every_scenario_the_readme_names_is_shipped_and_run_here():
+    readme = (SCENARIOS.parent / "README.md").read_text()
+    named = set()
+    for stem, alts, rest in re.findall(r"scenarios/([\w/]*?)(?:\{([\w,]+)\})?([\w]*)\.yaml", readme):
+        for alt in alts.split(",") if alts else [""]:
+            named.add(SCENARIOS / f"{stem}{alt}{rest}.yaml")
+    named.discard(SCENARIOS / "mine.yaml")  # the README's example of a bad file
+    assert len(named) >= 6
+    missing = sorted(str(p) for p in named if p not in ALL and p not in SWEEPS)
+    assert not missing
 
 
 @pytest.mark.parametrize("path", ALL, ids=[str(p.relative_to(SCENARIOS)) for p in ALL])
@@ -21,6 +31,13 @@ def test_scenario_loads_and_runs(path):
     sc = fleet.load_scenario(path)
     res = fleet.simulate(sc, trials=3, workers=1)
     assert res.summary["landed"] == 3 * sc.vehicles_per_trial
+    land = res.landings
+    assert land["error_m"].notna().all() and (land["error_m"] < sc.ocean.depth_m).all()
+    # every vehicle fell the water column at about its group's dive rate (the extended model slows when steering)
+    for name, group in sc.fleet.items():
+        rows = land[land["group"] == name]
+        expected = sc.ocean.depth_m / group.dive_rate_mps
+        assert 0.8 * expected < rows["descent_time_s"].mean() < 1.6 * expected, name
 
 
 @pytest.mark.parametrize("model", ["basic", "extended"])
@@ -45,3 +62,10 @@ def test_sweep_file_builds_every_cell(path):
     cells = build_cells(sw, path)
     assert len(cells) == len(sw.cells()) >= 400
     assert len({c.key for c in cells}) == len(cells)
+    for cell in cells[:: max(1, len(cells) // 50)]:  # each cell's scenario carries its swept values
+        data = cell.scenario.model_dump()
+        for dotted, value in cell.values.items():
+            node = data
+            for part in dotted.split("."):
+                node = node[part]
+            assert node == pytest.approx(value), (cell.index, dotted)
