@@ -1,4 +1,4 @@
-# The reference free-fall platform of the study (MODELS.md 1 and 3.4): an
+# The reference free-fall platform of the study (docs/models.md 1 and 3.4): an
 # unguided lander sinking at 1 m/s through 4000 m lands within about 50 m of
 # its aim point. Its falling-leaf sway is modelled as white noise per axis of
 # strength 50 / sqrt(4000) = 0.79 m/s (diffusion strength), which gives

@@ -1,5 +1,5 @@
 # The reference study's basic kinematic model (Ambler 2010, section 3.1,
-# listing B.2; MODELS.md 3.1), set up exactly as the study did: D = 4000 m,
+# listing B.2; docs/models.md 3.1), set up exactly as the study did: D = 4000 m,
 # dive rate 1 m/s, c = 1500 m/s, dt = 1 s, K = 1, one vehicle per trial,
 # ship directly above the target. Noise levels are one cell of Table 3.5;
 # sweep them with --set ocean.current.sigma_m_per_sqrt_s=... navigation.bearing_sigma_deg=...

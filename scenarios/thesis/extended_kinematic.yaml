@@ -1,10 +1,10 @@
 # The reference study's extended kinematic model (Ambler 2010, Eq. 3.8-3.16;
-# MODELS.md 3.2): dive rate falls with lateral speed (1 m/s at rest, 0.55 m/s
+# docs/models.md 3.2): dive rate falls with lateral speed (1 m/s at rest, 0.55 m/s
 # at 0.5 m/s), lateral speed saturated at Xmax = 0.5 m/s, and a first-order
 # low-pass filter (tau = 26.6 s) on the measured angle. Otherwise as the
 # basic model: D = 4000 m, c = 1500 m/s, dt = 1 s, K = 1, ship above target.
 # Note: the published extended table does not follow from these equations
-# (see `fleet reproduce` and MODELS.md 3.2).
+# (see `fleet reproduce` and docs/models.md 3.2).
 schema_version: 2
 name: thesis-extended-kinematic
 description: Extended kinematic vertical glider, filtered proportional angle control, K = 1.

@@ -18,7 +18,7 @@ from fleet.scenario import Scenario, validate_data
 
 
 def slow_reference(sc: Scenario, trials: int, seed: int, block: int = 0):
-    """Literal loop of MODELS.md 3.1/3.2/3.4 for every vehicle of every trial."""
+    """Literal loop of docs/models.md 3.1/3.2/3.4 for every vehicle of every trial."""
     st = Streams.for_block(seed, block)
     D, c, dt = sc.ocean.depth_m, sc.ocean.sound_speed_mps, sc.time.dt_s
     sa = math.radians(sc.navigation.bearing_sigma_deg)

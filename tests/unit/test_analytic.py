@@ -1,4 +1,4 @@
-"""The basic model against the analytic results of MODELS.md 3.1, at 10,000 trials.
+"""The basic model against the analytic results of docs/models.md 3.1, at 10,000 trials.
 
 sigma_alpha = 0: Var = sigma_w^2 T / (1 + 2K). The simulated sigma must lie
 in the chi-square 99 % interval of the analytic value, widened by 2 % for the
@@ -34,7 +34,7 @@ def test_process_noise_only_matches_analytic(gain):
 
 
 def test_process_noise_value_from_models_md():
-    # MODELS.md: K=1, sigma_w=0.1, T=4000 s gives sigma_E = 3.65 m
+    # docs/models.md: K=1, sigma_w=0.1, T=4000 s gives sigma_E = 3.65 m
     assert analytic_sigma_e(1.0, 0.0, 0.1)[0] == pytest.approx(3.65, abs=0.005)
     # and K=1, sigma_alpha=0.4 deg gives ~0.51 m
     assert analytic_sigma_e(1.0, 0.4, 0.0)[0] == pytest.approx(0.51, abs=0.005)

@@ -15,7 +15,7 @@ from tests.conftest import SCENARIOS
 
 
 def test_extended_dive_rate_curve():
-    # MODELS.md 3.2: 1 m/s at xdot = 0, 0.55 m/s at xdot = 0.5 m/s
+    # docs/models.md 3.2: 1 m/s at xdot = 0, 0.55 m/s at xdot = 0.5 m/s
     assert extended_dive_rate(0.0, 1.0) == pytest.approx(1.0, abs=1e-4)
     assert extended_dive_rate(0.5, 1.0) == pytest.approx(0.55, abs=1e-3)
     assert C.EXTENDED_MAX_LATERAL_FRACTION == pytest.approx(0.5, abs=1e-3)

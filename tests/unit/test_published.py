@@ -3,7 +3,7 @@
 The published figures came from 100 trials each (about +-14 % scatter). The
 basic table must lie inside our estimate's 100-trial band in at least 23 of
 its 25 cells; the extended table is known not to follow from its equations
-(MODELS.md 3.2), and we check that we do *not* reproduce it.
+(docs/models.md 3.2), and we check that we do *not* reproduce it.
 """
 
 from __future__ import annotations
@@ -36,6 +36,6 @@ def test_basic_table_inside_100_trial_band(basic_rows):
 
 def test_extended_model_follows_its_equations_not_the_published_column():
     row = run_cell(Cell("extended", 1.0, 0.0, 0.10), trials=4000, seed=3, workers=2)
-    # MODELS.md 3.2: implemented as written, about 3.7 m, not the published 0.52 m
+    # docs/models.md 3.2: implemented as written, about 3.7 m, not the published 0.52 m
     assert 3.3 < row["sigma_E_m"] < 4.0
     assert row["published_in_band"] is False
