@@ -186,6 +186,12 @@ def initial_channel(cp: ChannelParams, n: int, drop_s: np.ndarray, clock_off: np
 
 
 @compiled
+def _ring(x, n):
+    """x modulo n for 0 <= x < 2 n: a position in a ring buffer, without an integer division."""
+    return x - n if x >= n else x
+
+
+@compiled
 def _interp(a0, a1, frac):
     return a0 + (a1 - a0) * frac
 
@@ -245,7 +251,7 @@ def deliver_fixes(cp, i, t, dt, dirty, ch, veh, ship, vp, g):
             sched_t = cv.slot_next_s
             cv.slot_next_s += cp.slot_s * v + (cp.downlink_s if cp.downlink else 0.0)
             if _push(ch, i, jj, te, sched_t):
-                q = (cv.r_head + cv.r_count - 1) % cp.inflight
+                q = _ring(cv.r_head + cv.r_count - 1, cp.inflight)
                 _transmit(i, jj, q, te, frac, cp, ch, veh, vp, sx, sy, g, True, sched_t)
         elif kind == TRANSMIT:
             _transmit(i, jj, kk, te, frac, cp, ch, veh, vp, sx, sy, g, False, 0.0)
@@ -268,7 +274,7 @@ def _vehicle_next(i, j, cp, ch, veh):
         te, kind = sn - (cv.clock_off_s + cv.clock_drift * sn), SLOT
     k = cp.inflight
     for q in range(cv.r_count):
-        slot = (cv.r_head + q) % k
+        slot = _ring(cv.r_head + q, k)
         rep = ch.reply[i, j, slot]
         if rep.stage == EMPTY:
             continue
@@ -300,7 +306,7 @@ def _push(ch, i, j, tx, req):
     k = ch.reply.shape[2]
     if cv.r_count >= k:
         return False
-    rep = ch.reply[i, j, (cv.r_head + cv.r_count) % k]
+    rep = ch.reply[i, j, _ring(cv.r_head + cv.r_count, k)]
     rep.tx_s = tx
     rep.req_s = req
     rep.stage = TO_SEND
@@ -318,7 +324,7 @@ def _remove(ch, i, j):
     cv = ch.vehicle[i, j]
     k = ch.reply.shape[2]
     while cv.r_count > 0 and ch.reply[i, j, cv.r_head].stage == EMPTY:
-        cv.r_head = (cv.r_head + 1) % k
+        cv.r_head = _ring(cv.r_head + 1, k)
         cv.r_count -= 1
 
 
@@ -337,7 +343,7 @@ def _ship_action(i, te, t, dt, cp, ch, veh, sx, sy):
             cv = ch.vehicle[i, j]
             while cv.r_count > 0:
                 ch.reply[i, j, cv.r_head].stage = EMPTY
-                cv.r_head = (cv.r_head + 1) % k
+                cv.r_head = _ring(cv.r_head + 1, k)
                 cv.r_count -= 1
                 cv.lost += 1
         tr.outstanding = 0
@@ -354,9 +360,9 @@ def _ship_action(i, te, t, dt, cp, ch, veh, sx, sy):
     frac = (te - t) / dt
     c = cp.c_mps
     if cp.scheduler == Scheduler.round_robin:
-        j = tr.rr % v
+        j = _ring(tr.rr, v)
         while veh[i, j].status != Status.FALLING:
-            j = (j + 1) % v
+            j = _ring(j + 1, v)
         tr.rr = j + 1
         r = _slant(veh[i, j], frac, sx, sy)
         if _push(ch, i, j, te + r / c + cp.turnaround_s, te):
@@ -445,13 +451,13 @@ def _air_insert(ch, i, rx, j, q):
     cap = air.shape[0]
     p = tr.air_size
     while p > 0:  # from the latest arrival back (new replies usually arrive last)
-        e = air[(tr.air_start + p - 1) % cap]
+        e = air[_ring(tr.air_start + p - 1, cap)]
         if e.rx_s < rx or (e.rx_s == rx and (e.j < j or (e.j == j and e.q < q))):
             break
-        dst = air[(tr.air_start + p) % cap]
+        dst = air[_ring(tr.air_start + p, cap)]
         dst.rx_s, dst.j, dst.q = e.rx_s, e.j, e.q
         p -= 1
-    e = air[(tr.air_start + p) % cap]
+    e = air[_ring(tr.air_start + p, cap)]
     e.rx_s, e.j, e.q = rx, j, q
     tr.air_size += 1
 
@@ -463,15 +469,15 @@ def _air_remove(ch, i, j, q):
     cap = air.shape[0]
     p = 0
     while p < tr.air_size:
-        e = air[(tr.air_start + p) % cap]
+        e = air[_ring(tr.air_start + p, cap)]
         if e.j == j and e.q == q:
             break
         p += 1
     if p == 0:
-        tr.air_start = (tr.air_start + 1) % cap
+        tr.air_start = _ring(tr.air_start + 1, cap)
     else:
         for m in range(p, tr.air_size - 1):
-            src, dst = air[(tr.air_start + m + 1) % cap], air[(tr.air_start + m) % cap]
+            src, dst = air[_ring(tr.air_start + m + 1, cap)], air[_ring(tr.air_start + m, cap)]
             dst.rx_s, dst.j, dst.q = src.rx_s, src.j, src.q
     tr.air_size -= 1
 
@@ -483,7 +489,7 @@ def _overlapping(i, j, q, rx, pulse, ch, mark):
     cap = air.shape[0]
     count = 0
     for p in range(tr.air_size):
-        e = air[(tr.air_start + p) % cap]
+        e = air[_ring(tr.air_start + p, cap)]
         if e.rx_s >= rx + pulse:
             break  # sorted: every later one arrives later still
         if abs(e.rx_s - rx) < pulse:
