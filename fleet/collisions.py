@@ -329,11 +329,11 @@ def _closing(i, t, veh):
     """The most any pair of trial i's bodies can have closed over the step (m); -1 when nothing moves.
 
     Horizontally each body moved at most |dx| + |dy|, so a pair closed by at most
-    twice the largest; vertically, by the spread of the depth changes (resting
-    bodies changed by 0). The motion within a step is linear, so every instant
-    of it is bounded too.
+    twice the largest; vertically, by the spread of the depth changes over the
+    bodies in the water or on the bottom (a resting body's is 0). The motion
+    within a step is linear, so every instant of it is bounded too.
     """
-    dh, lo, hi = 0.0, 0.0, 0.0
+    dh, lo, hi = 0.0, math.inf, -math.inf
     moving = False
     for j in range(veh.shape[1]):
         r = veh[i, j]
