@@ -324,30 +324,23 @@ class BroadState(NamedTuple):
         return cls(np.tile(np.arange(v, dtype=np.int64), (n, 1)), np.zeros(n))
 
 
-@compiled
-def _closing(i, t, veh):
-    """The most any pair of trial i's bodies can have closed over the step (m); -1 when nothing moves.
+def _not_checked(bodies, r, dh, lo, hi):
+    return dh, lo, hi
+
+
+@optional(_not_checked)
+def closing(bodies, r, dh, lo, hi):
+    """Fold vehicle record r's move over the step into (dh, lo, hi), for the trial's clearance.
 
     Horizontally each body moved at most |dx| + |dy|, so a pair closed by at most
-    twice the largest; vertically, by the spread of the depth changes over the
-    bodies in the water or on the bottom (a resting body's is 0). The motion
-    within a step is linear, so every instant of it is bounded too.
+    twice the largest (dh); vertically, by the spread hi - lo of the depth
+    changes over the bodies in the water or on the bottom (a resting body's is
+    0). The motion within a step is linear, so every instant of it is bounded
+    too. Without bodies to check (``bodies`` None) nothing is kept.
     """
-    dh, lo, hi = 0.0, math.inf, -math.inf
-    moving = False
-    for j in range(veh.shape[1]):
-        r = veh[i, j]
-        if r.status == Status.PENDING:
-            continue
-        if _moving(r, t):
-            moving = True
-        dh = max(dh, abs(r.pos_m[0] - r.prev_pos_m[0]) + abs(r.pos_m[1] - r.prev_pos_m[1]))
-        dz = r.depth_m - r.prev_depth_m
-        lo = min(lo, dz)
-        hi = max(hi, dz)
-    if not moving:
-        return -1.0
-    return max(2.0 * dh, hi - lo)
+    dh = max(dh, abs(r.pos_m[0] - r.prev_pos_m[0]) + abs(r.pos_m[1] - r.prev_pos_m[1]))
+    dz = r.depth_m - r.prev_depth_m
+    return dh, min(lo, dz), max(hi, dz)
 
 
 @compiled
@@ -380,24 +373,24 @@ def _clearance(i, t, bodies, veh, o, dep, nxt):
     return gap - 1e-6  # a margin for rounding
 
 
-def _no_bodies(bodies, k, t, i, veh, broad, cand, dirty):
+def _no_bodies(bodies, k, t, i, veh, broad, cand, dirty, closing):
     return 0
 
 
 @optional(_no_bodies)
-def detect_contacts(bodies, k, t, i, veh, broad, cand, dirty):
+def detect_contacts(bodies, k, t, i, veh, broad, cand, dirty, closing):
     """The broad phase of trial i in step k (begun at t): candidates between vehicles and with obstacles.
 
     Returns how many candidates it added (0 without bodies to check). The
     pairs are checked in full only when the trial's clearance
-    (:class:`BroadState`) is spent or ``dirty`` (a vehicle dropped or
-    landed). Rows come trial by trial; :meth:`Candidates.in_step_order` gives
-    the order contacts are decided in.
+    (:class:`BroadState`) less ``closing`` (what the step's moves could
+    close, :func:`closing`; -1: nothing moved) is spent, or when ``dirty`` (a
+    vehicle dropped or landed). Rows come trial by trial;
+    :meth:`Candidates.in_step_order` gives the order contacts are decided in.
     """
     before = cand.count[0]
     left = -1.0
     if not dirty:
-        closing = _closing(i, t, veh)
         if closing < 0.0:
             left = broad.clear_m[i]  # nothing moves: nothing closes (and no pair is checked)
         else:

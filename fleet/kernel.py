@@ -31,7 +31,7 @@ from fleet._jit import compiled, optional
 from fleet._random import normal
 from fleet.acoustics.channel import deliver_fixes, pickup
 from fleet.acoustics.usbl import thesis_next_fix, true_angle
-from fleet.collisions import detect_contacts
+from fleet.collisions import closing, detect_contacts
 from fleet.deployment import move_ship, wander_coefficients
 from fleet.guidance.control import control, low_pass, saturate
 from fleet.landing import descend, impact, settle
@@ -71,12 +71,13 @@ def advance(k0, k_end, p, s, cand, streams, commands, stop_on_contact):
             if ship_moves:
                 move_ship(s.ship[i], end_t, wa, wb, p.ship, streams.ship)
             move_water(p.ou, i, dt, s.water, streams.current)
-            falling, dirty = move_vehicles(i, t, end_t, dropped, sqdt, p.config, vp, veh, s.ship[i], s.channel,
-                                           p.floor, p.shapes, s.water, p.profile, p.previous, streams, commands)  # fmt: skip
+            falling, dirty, closed = move_vehicles(i, t, end_t, dropped, sqdt, p.config, vp, veh, s.ship[i],
+                                                    s.channel, p.floor, p.shapes, s.water, p.profile, p.previous,
+                                                    streams, commands, p.bodies)  # fmt: skip
             busy += falling
             deliver_fixes(p.channel, i, t, dt, dirty, s.channel, veh, s.ship, vp, streams.channel)
             take_fixes(s.channel, i, end_t, dropped, p.config, vp, veh, s.ship[i], streams.measurement)
-            found += detect_contacts(p.bodies, k, t, i, veh, s.broad, cand, dirty)
+            found += detect_contacts(p.bodies, k, t, i, veh, s.broad, cand, dirty, closed)
         k += 1
         if found > 0 and (stop_on_contact or cand.count[0] > cand.trial.shape[0] // 2):
             break
@@ -87,10 +88,15 @@ def advance(k0, k_end, p, s, cand, streams, commands, stop_on_contact):
 
 @compiled(inline=True)
 def move_vehicles(i, t, end_t, dropped, sqdt, cfg, vp, veh, ship, chan, floor, shapes, water, profile, previous,
-                  streams, commands):  # fmt: skip
-    """Every vehicle of trial i in the water; returns (vehicles still falling, any dropped or landed)."""
+                  streams, commands, bodies):  # fmt: skip
+    """Every vehicle of trial i in the water; returns (vehicles still falling, any dropped or landed, closing).
+
+    ``closing``: with bodies to check, the most any pair can have closed over
+    the step (:func:`fleet.collisions.closing`), from the moves just made.
+    """
     falling = 0
     dirty = False
+    dh, lo, hi = 0.0, math.inf, -math.inf
     for j in range(dropped):
         r = veh[i, j]
         st = r.status
@@ -101,6 +107,7 @@ def move_vehicles(i, t, end_t, dropped, sqdt, cfg, vp, veh, ship, chan, floor, s
             deliver_fix(chan, i, j, r, vp[j], start, ship.prev_m[0], ship.prev_m[1], cfg, streams.measurement)
         elif st != Status.FALLING:  # resting: it stays where it is
             remember(previous, r, r.pos_m[0], r.pos_m[1], r.depth_m)
+            lo, hi = min(lo, 0.0), max(hi, 0.0)
             continue
         else:
             start = t
@@ -109,7 +116,8 @@ def move_vehicles(i, t, end_t, dropped, sqdt, cfg, vp, veh, ship, chan, floor, s
             dirty = True
         else:
             falling += 1
-    return falling, dirty
+        dh, lo, hi = closing(bodies, r, dh, lo, hi)
+    return falling, dirty, (max(2.0 * dh, hi - lo) if falling > 0 or dirty else -1.0)
 
 
 @compiled(inline=True)
