@@ -1,4 +1,4 @@
-"""Addressed random streams (ARCHITECTURE.md, habit 4).
+"""Addressed random streams (docs/decisions/0001-threads-and-block-streams.md).
 
 One ``numpy.random.SeedSequence`` per run; a child stream per (block of
 trials, subsystem), never per worker, so results are bit-identical for any

@@ -1,6 +1,6 @@
 """Safe YAML reading with line numbers, for scenario and sweep files.
 
-PyYAML pitfalls handled here (LIBRARIES.md): duplicate keys are rejected,
+PyYAML pitfalls handled here: duplicate keys (which PyYAML silently keeps the last of) are rejected,
 alias expansion is bounded (a 349-byte file can otherwise expand to 25 MB),
 deep nesting is reported instead of raising RecursionError, and ``1e-3`` is a
 float, not a string. Every failure raises :class:`InputError` carrying the
