@@ -232,27 +232,19 @@ def _contacts(params: Params, state: FleetState, cand: Candidates, judge: Contac
     return judge.decide(rows.in_step_order(), state.touching, state.vehicles.damaged, rng, first_trial)
 
 
-def _judge(params: Params) -> Contacts | None:
-    if not params.collide:
-        return None
-    m = params.meshes
-    return Contacts(m.meshes, m.folded, m.deployed, m.obstacle, m.lowest_m, params.dt_s, params.damage_speed_mps)
-
-
 def _time_out(state: FleetState, k: int, params: Params) -> None:
     if k >= params.max_steps:
         status = state.vehicles.status
         status[(status == FALLING) | (status == PENDING)] = TIMED_OUT
 
 
-def step(state: FleetState, params: Params, streams: Streams, commands=None,
-         judge: Contacts | None = None) -> tuple[FleetState, StepEvents]:  # fmt: skip
+def step(state: FleetState, params: Params, streams: Streams, commands=None) -> tuple[FleetState, StepEvents]:
     """Advance every trial one ``dt``: return the next state and the step's events; ``state`` is unchanged.
 
     ``commands`` (trials, vehicles, 2): commanded lateral velocity (east,
     north, m/s) of the vehicles whose law is ``external``, saturated by their
     ``max_lateral_speed_mps``; other vehicles follow their scenario's law.
-    ``judge``: a :class:`fleet.collisions.Contacts` to reuse across steps (built when omitted).
+    The narrow phase is ``params.judge``, built on the first step that needs it.
     """
     cmd = _check_commands(params, state, commands)
     new = state.copy()
@@ -261,7 +253,7 @@ def step(state: FleetState, params: Params, streams: Streams, commands=None,
     k = _advance(state.step, state.step + 1, params, kern, cand, streams, cmd, True)
     contacts = ()
     if cand.count[0]:
-        contacts = tuple(_contacts(params, new, cand, judge or _judge(params), streams.collision, 0))
+        contacts = tuple(_contacts(params, new, cand, params.judge, streams.collision, 0))
     new = replace(new, step=k, contacts=state.contacts + contacts)
     _time_out(new, k, params)
     return new, _events(state, new, contacts, params.target_m, params.kernel.channel is None)
@@ -293,7 +285,7 @@ def rollout(params: Params, trials: int, streams: Streams, sink: Sink | None = N
     """
     state = initial_state(params, trials, streams)
     kern = state.kernel
-    judge = _judge(params)
+    judge = params.new_judge()
     cand = Candidates.empty(max(8192, ROLLOUT_CANDIDATES * params.vehicles) if judge else 1, params.vehicles)
     stop_on_contact = params.damage_speed_mps is not None
     if sink is not None:

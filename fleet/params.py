@@ -130,6 +130,24 @@ class Params:
     def meshes(self) -> Meshes:
         return build_meshes(self.scenario)
 
+    def new_judge(self):
+        """A narrow phase (:class:`fleet.collisions.Contacts`) for these bodies; None without collision checks.
+
+        Each rollout builds its own (its fcl objects are moved per contact, so
+        threads do not share one).
+        """
+        if not self.collide:
+            return None
+        from fleet.collisions import Contacts
+
+        m = self.meshes
+        return Contacts(m.meshes, m.folded, m.deployed, m.obstacle, m.lowest_m, self.dt_s, self.damage_speed_mps)
+
+    @cached_property
+    def judge(self):
+        """The narrow phase :func:`fleet.engine.step` uses, built once (steps are taken one at a time)."""
+        return self.new_judge()
+
 
 @dataclass(frozen=True)
 class Meshes:

@@ -72,10 +72,10 @@ class Results:
         landed = s.status == LANDED
         legs = self.params.kernel.vehicles["legs"] & ~s.legs_failed
         hit = np.zeros(s.depth_m.shape, dtype=bool)
-        for c in self.state.contacts:
-            hit[c.trial, c.vehicle_a] = True
-            if c.vehicle_b >= 0:  # -1: an obstacle
-                hit[c.trial, c.vehicle_b] = True
+        if self.state.contacts:
+            trial, a, b = np.array([(c.trial, c.vehicle_a, c.vehicle_b) for c in self.state.contacts]).T
+            hit[trial, a] = True
+            hit[trial[b >= 0], b[b >= 0]] = True  # b = -1: an obstacle
         return {
             "seafloor_depth_m": np.where(landed, s.floor_depth_m, np.nan),
             "rest_depth_m": np.where(landed, s.depth_m, np.nan),
