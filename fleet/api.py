@@ -23,6 +23,7 @@ def simulate(
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     log_trials: list[int] | None = None,
+    policy=None,
 ) -> Results:
     """Run a scenario's Monte Carlo trials; return :class:`Results`.
 
@@ -30,7 +31,9 @@ def simulate(
     the fixed blocks of trials; the result is bit-identical for any value.
     ``log_trials`` lists trials to record step by step (``Results.log_trajectories``
     and ``Results.log_events``, for MCAP logs and plots); they are the same trials,
-    bit for bit, as in the run.
+    bit for bit, as in the run. ``policy`` (a factory ``(spec, trials) ->
+    policy``, :mod:`fleet.guidance.policies`) drives the groups whose law is
+    ``external``.
     """
     seed = scenario.seed if seed is None else int(seed)
     recorder = None
@@ -41,9 +44,28 @@ def simulate(
         recorder = Recorder(layout.group_names, layout.group_index, layout.target_m, layout.kernel.channel is None)
     params, state = engine.run(
         scenario, trials=trials, seed=seed, workers=workers, progress=progress,
-        sink=recorder, log_trials=log_trials,
+        sink=recorder, log_trials=log_trials, policy=policy,
     )  # fmt: skip
     res = Results(scenario=scenario, params=params, state=state, seed=seed)
     if recorder is not None:
         res.log_trajectories, res.log_events = recorder.frames()
+    return res
+
+
+def evaluate(policy: str, scenario: Scenario, controlled_groups: list[str] | None = None, trials: int | None = None,
+             seed: int | None = None, workers: int | None = None,
+             progress: Callable[[int, int], None] | None = None) -> Results:  # fmt: skip
+    """Run ``scenario`` with ``policy`` (a built-in name or ``module:callable``) driving its steerable groups.
+
+    The same :class:`Results` as :func:`simulate` (its summary names the policy);
+    the controlled groups (default: every group that can steer) get the law
+    ``external`` and the policy's commands, the others keep their own laws.
+    """
+    from fleet.env.core import controlled
+    from fleet.guidance.policies import resolve_policy
+
+    factory = resolve_policy(policy)
+    sc = controlled(scenario, controlled_groups)
+    res = simulate(sc, trials=trials, seed=seed, workers=workers, progress=progress, policy=factory)
+    res.summary["policy"] = policy
     return res

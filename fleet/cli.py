@@ -147,6 +147,48 @@ def run(
         _print_summary(res.summary, elapsed, paths)
 
 
+@app.command()
+def evaluate(
+    policy: str = typer.Argument(..., help="A built-in policy (none, proportional_angle, filtered, pursuit, kalman) "
+                                 "or module:callable, a factory (spec, trials) -> policy."),
+    scenario: Path | None = typer.Argument(None, help="Scenario YAML file (default: the built-in default)."),
+    trials: int | None = typer.Option(None, "--trials", "-n", min=1, help="Override trials."),
+    seed: int | None = typer.Option(None, "--seed", min=0, help="Override the seed."),
+    set_: list[str] = typer.Option([], "--set", help="Override a field: dotted.path=value."),
+    groups: str | None = typer.Option(None, "--groups", help="Groups the policy drives, comma-separated "
+                                      "(default: every group that can steer)."),
+    out: Path = typer.Option(Path("fleet-evaluate"), "--out", "-o", help="Output directory."),
+    workers: int | None = typer.Option(None, "--workers", "-w", min=1, help="Threads (default: all cores)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
+) -> None:
+    """Run a scenario with a policy driving its vehicles; write summary.json and landings.parquet as fleet run."""
+    import os
+
+    from fleet.api import evaluate as run_policy
+    from fleet.guidance.policies import resolve_policy
+
+    try:
+        sc = _load(scenario, set_)
+    except InputError as err:
+        _fail(err)
+    try:
+        resolve_policy(policy)
+    except ValueError as err:
+        _fail(InputError("POLICY", None, "policy", str(err)))
+    chosen = [g.strip() for g in groups.split(",") if g.strip()] if groups else None
+    workers = workers or os.cpu_count() or 1
+    start = time.perf_counter()
+    try:
+        with _progress(f"{sc.name} ({policy})", quiet) as update:
+            res = run_policy(policy, sc, chosen, trials=trials, seed=seed, workers=workers, progress=update)
+    except ValueError as err:  # a bad group name, or a policy's bad output
+        _fail(InputError(str(scenario or "default"), None, "policy", str(err)))
+    elapsed = time.perf_counter() - start
+    paths = res.write(out)
+    if not quiet:
+        _print_summary(res.summary, elapsed, paths)
+
+
 def _import_writers_meanwhile() -> None:
     """Import pandas and pyarrow (the results' writers) in a thread while the kernel runs (it releases the GIL)."""
     import threading

@@ -26,9 +26,11 @@ from typing import NamedTuple, Protocol
 import numpy as np
 
 from fleet import constants as C
-from fleet._random import give, take
+from fleet._random import KernelStreams, give, take
 from fleet.acoustics.channel import initial_channel
 from fleet.collisions import BroadState, Candidates, Contact, Contacts, broad_phase, obstacle_phase
+from fleet.guidance.driver import Driver
+from fleet.guidance.policies import PolicyFactory
 from fleet.kernel import advance
 from fleet.ocean.currents import Water, init_field
 from fleet.params import Params, build_params
@@ -180,8 +182,10 @@ def results(state: FleetState, params: Params):
 
 
 def _advance(k0: int, k_end: int, params: Params, kern: Kernel, cand: Candidates, streams: Streams, commands,
-             stop_on_contact: bool) -> int:  # fmt: skip
-    """The compiled step(s), drawing from copies of the streams' states (fleet._random)."""
+             stop_on_contact: bool, held: KernelStreams | None = None) -> int:  # fmt: skip
+    """The compiled step(s), drawing from copies of the streams' states (fleet._random), or from ``held``."""
+    if held is not None:
+        return advance(k0, k_end, params.kernel, kern, cand, held, commands, stop_on_contact)
     ks = take(streams)
     try:
         return advance(k0, k_end, params.kernel, kern, cand, ks, commands, stop_on_contact)
@@ -194,13 +198,18 @@ def _require_no_external(params: Params) -> None:
     if ext.any():
         names = sorted({params.group_names[g] for g in params.group_index[ext]})
         raise ValueError(f"group(s) {', '.join(names)} have control law 'external': drive them with "
-                         "fleet.engine.step(..., commands=...) or the multi-agent environment")  # fmt: skip
+                         "fleet.engine.step(..., commands=...), a policy (fleet evaluate) or the multi-agent "
+                         "environment")  # fmt: skip
 
 
 def _check_commands(params: Params, state: FleetState, commands) -> np.ndarray | None:
-    ext = params.external
+    ext = params.commanded
     if commands is None:
         _require_no_external(params)
+        if ext.any():
+            names = sorted({params.group_names[g] for g in params.group_index[ext]})
+            raise ValueError(f"group(s) {', '.join(names)} have a policy law: pass commands=Driver(params, "
+                             "trials)(state, params) (fleet.guidance.driver) to engine.step")  # fmt: skip
         return None
     cmd = np.ascontiguousarray(commands, dtype=np.float64)
     want = (state.trials, state.vehicle_count, 2)
@@ -242,21 +251,36 @@ def step(state: FleetState, params: Params, streams: Streams, commands=None) -> 
     """Advance every trial one ``dt``: return the next state and the step's events; ``state`` is unchanged.
 
     ``commands`` (trials, vehicles, 2): commanded lateral velocity (east,
-    north, m/s) of the vehicles whose law is ``external``, saturated by their
-    ``max_lateral_speed_mps``; other vehicles follow their scenario's law.
+    north, m/s) of the vehicles whose law is ``external`` (or a policy law,
+    with commands from :class:`fleet.guidance.driver.Driver`), saturated by
+    their ``max_lateral_speed_mps``; other vehicles follow their scenario's law.
     The narrow phase is ``params.judge``, built on the first step that needs it.
     """
+    new, contacts = advance_in_place(state.copy(), params, streams, commands)
+    return new, _events(state, new, contacts, params.target_m, params.kernel.channel is None)
+
+
+def advance_in_place(state: FleetState, params: Params, streams: Streams, commands=None,
+                     held: KernelStreams | None = None) -> tuple[FleetState, tuple]:  # fmt: skip
+    """:func:`step` without the copy: advance ``state``'s records in place; return (next state, new contacts).
+
+    For callers that own their state (the environments); the next state shares
+    ``state``'s arrays, and no :class:`StepEvents` are assembled. ``held``:
+    the compiled step's stream states (``fleet._random.take(streams)``), kept
+    by a caller that steps many times; the kernel then draws from them and
+    the Generators in ``streams`` of those five streams fall behind (only the
+    kernel draws from them after :func:`initial_state`).
+    """
     cmd = _check_commands(params, state, commands)
-    new = state.copy()
-    kern = new.kernel
+    kern = state.kernel
     cand = Candidates.empty(max(STEP_CANDIDATES * params.vehicles, 64) if params.collide else 1, params.vehicles)
-    k = _advance(state.step, state.step + 1, params, kern, cand, streams, cmd, True)
+    k = _advance(state.step, state.step + 1, params, kern, cand, streams, cmd, True, held)
     contacts = ()
     if cand.count[0]:
-        contacts = tuple(_contacts(params, new, cand, params.judge, streams.collision, 0))
-    new = replace(new, step=k, contacts=state.contacts + contacts)
+        contacts = tuple(_contacts(params, state, cand, params.judge, streams.collision, 0))
+    new = replace(state, step=k, contacts=state.contacts + contacts)
     _time_out(new, k, params)
-    return new, _events(state, new, contacts, params.target_m, params.kernel.channel is None)
+    return new, contacts
 
 
 def _events(old: FleetState, new: FleetState, contacts: tuple, target_m, thesis_hold: bool) -> StepEvents:
@@ -274,16 +298,20 @@ def _events(old: FleetState, new: FleetState, contacts: tuple, target_m, thesis_
 
 
 def rollout(params: Params, trials: int, streams: Streams, sink: Sink | None = None,
-            rows: np.ndarray | None = None, first_trial: int = 0) -> FleetState:  # fmt: skip
+            rows: np.ndarray | None = None, first_trial: int = 0, policy: PolicyFactory | None = None) -> FleetState:  # fmt: skip
     """Run one block of trials from the drop to the last landing (or the time limit).
 
     Without a sink the whole rollout runs in compiled code, back in Python only
     to decide collision candidates. With one, the same kernel is stepped from
     Python and the sink sees the trials ``rows`` of the block (numbered
     ``first_trial + rows``) after every step; the draws, and so the results,
-    are the same either way.
+    are the same either way. Vehicles driven by policies (a policy law, or
+    ``policy`` for the ``external`` ones) are stepped from Python too, their
+    :class:`~fleet.guidance.driver.Driver` giving each step's commands.
     """
     state = initial_state(params, trials, streams)
+    driver = Driver(params, trials, policy)
+    stepped = sink is not None or driver.active
     kern = state.kernel
     judge = params.new_judge()
     cand = Candidates.empty(max(8192, ROLLOUT_CANDIDATES * params.vehicles) if judge else 1, params.vehicles)
@@ -295,13 +323,14 @@ def rollout(params: Params, trials: int, streams: Streams, sink: Sink | None = N
     contacts: list[Contact] = []
     k = 0
     while k < params.max_steps:
-        k = _advance(k, k + 1 if sink is not None else params.max_steps, params, kern, cand, streams, None,
+        cmd = driver(replace(state, step=k), params) if driver.active else None
+        k = _advance(k, k + 1 if stepped else params.max_steps, params, kern, cand, streams, cmd,
                      stop_on_contact)  # fmt: skip
         now = replace(state, step=k)
         if sink is not None:
             sink.record(k * params.dt_s, ids, now, rows)
         down = done(now)
-        if cand.count[0] and (down or k >= params.max_steps or sink is not None or stop_on_contact
+        if cand.count[0] and (down or k >= params.max_steps or stepped or stop_on_contact
                               or cand.count[0] > len(cand.tau) // 2):  # fmt: skip
             contacts += _contacts(params, now, cand, judge, streams.collision, first_trial)
         if down:
@@ -313,7 +342,7 @@ def rollout(params: Params, trials: int, streams: Streams, sink: Sink | None = N
 
 def run(scenario: Scenario, trials: int | None = None, seed: int | None = None, workers: int | None = None,
         progress: Callable[[int, int], None] | None = None, sink: Sink | None = None,
-        log_trials: list[int] | None = None) -> tuple[Params, FleetState]:  # fmt: skip
+        log_trials: list[int] | None = None, policy: PolicyFactory | None = None) -> tuple[Params, FleetState]:  # fmt: skip
     """Run all trials in fixed blocks, on ``workers`` threads (numba releases the GIL).
 
     Returns the params and one FleetState holding every trial in order. The
@@ -327,7 +356,8 @@ def run(scenario: Scenario, trials: int | None = None, seed: int | None = None, 
     if trials < 1:
         raise ValueError("trials must be at least 1")
     params = build_params(scenario, seed)
-    _require_no_external(params)
+    if policy is None:
+        _require_no_external(params)
     plan = blocks(trials)
     results: list[FleetState | None] = [None] * len(plan)
     logged = sorted({int(t) for t in log_trials or ()}) if sink is not None else []
@@ -339,8 +369,8 @@ def run(scenario: Scenario, trials: int | None = None, seed: int | None = None, 
         streams = Streams.for_block(params.seed, b)
         rows = np.array([t - first for t in logged if first <= t < first + count], dtype=np.int64)
         if rows.size:
-            return b, rollout(params, count, streams, sink, rows, first)
-        return b, rollout(params, count, streams, first_trial=first)
+            return b, rollout(params, count, streams, sink, rows, first, policy=policy)
+        return b, rollout(params, count, streams, first_trial=first, policy=policy)
 
     finished = 0
     own = (workers or 1) > 1 and len(plan) > 1
@@ -378,5 +408,6 @@ def _concat(states: list[FleetState]) -> FleetState:
     return replace(states[0], step=max(s.step for s in states), kernel=kernel, contacts=contacts, touching={})
 
 
-__all__ = ["FleetState", "Params", "Sink", "StepEvents", "Streams", "build_params", "copy_record", "done", "held_fix",
+__all__ = ["FleetState", "Params", "Sink", "StepEvents", "Streams", "advance_in_place", "build_params", "copy_record",
+           "done", "held_fix",
            "initial_state", "results", "rollout", "run", "start", "step"]  # fmt: skip

@@ -127,6 +127,11 @@ class Params:
         return self.kernel.vehicles["law"] == Law.external
 
     @cached_property
+    def commanded(self) -> np.ndarray:
+        """(v,) bool: vehicles whose velocity comes in as commands (``external`` and the policy laws)."""
+        return np.isin(self.kernel.vehicles["law"], Law.commanded())
+
+    @cached_property
     def meshes(self) -> Meshes:
         return build_meshes(self.scenario)
 

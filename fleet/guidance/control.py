@@ -24,6 +24,26 @@ class Law(ModeEnum):
         "the caller's commands (fleet.engine.step(..., commands=...) or the multi-agent environment) set "
         "the commanded lateral velocity each step, saturated by max_lateral_speed_mps",
     )
+    pursuit = (
+        3,
+        "the held fix carried forward by the vehicle's own commands, steered to zero over the time to go "
+        "(a policy stepped from Python, fleet.guidance.policies; docs/controllers.md)",
+    )
+    kalman = (
+        4,
+        "a Kalman filter on (offset, current) per axis from the delayed, time-stamped fixes, then the "
+        "time-to-go law (a policy stepped from Python, fleet.guidance.policies; docs/controllers.md)",
+    )
+
+    @classmethod
+    def commanded(cls) -> tuple[int, ...]:
+        """Codes of the laws whose velocity comes in as commands (the caller's, or a policy's)."""
+        return int(cls.external), int(cls.pursuit), int(cls.kalman)
+
+    @classmethod
+    def policies(cls) -> tuple[str, ...]:
+        """The laws run as policies stepped from Python (fleet.guidance.policies.POLICIES)."""
+        return cls.pursuit.name, cls.kalman.name
 
 
 @compiled
@@ -63,7 +83,7 @@ def control(commands, i, j, law, gain, fx, fy, ref, damaged):
     """
     if damaged:
         return 0.0, 0.0
-    if law == Law.external:
+    if law >= Law.external:  # the caller's commands, or a policy's (pursuit, kalman)
         return commands[i, j, 0], commands[i, j, 1]
     return command(law, gain, fx, ref), command(law, gain, fy, ref)
 

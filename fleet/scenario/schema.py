@@ -342,6 +342,26 @@ class ControlConfig(_Strict):
             "angle (s), Eq. 3.14 with Kf = dt / (tau + dt); 0 disables it."
         ),
     )
+    min_time_to_go_s: NonNegFloat = Field(
+        0.0, description="pursuit, kalman: floor of the time to go the law divides by (s; at least one step)."
+    )
+    current_prior_sigma_mps: NonNegFloat = Field(
+        0.1, description="kalman: prior standard deviation of the unknown current per axis (m/s)."
+    )
+    current_walk_mps_per_sqrt_s: NonNegFloat = Field(
+        0.0,
+        description=(
+            "kalman: random-walk strength of the current the vehicle meets as it sinks (m/s/sqrt(s)), "
+            "for changes the scenario's noise levels do not state (a depth profile). 0: the current is "
+            "steady apart from the scenario's OU part. A tuning knob (examples/tune_gains.py)."
+        ),
+    )
+    initial_offset_sigma_m: NonNegFloat = Field(
+        5.0, description="kalman: prior standard deviation of the offset at release, per axis (m)."
+    )
+    outlier_gate_sigma: PositiveFloat = Field(
+        5.0, description="kalman: fixes whose innovation exceeds this many standard deviations are rejected."
+    )
 
 
 class BodyConfig(_Strict):

@@ -1,0 +1,83 @@
+"""Many episodes of one scenario in one engine batch: arrays in and out, no Python loop over agents or envs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fleet import constants as C
+from fleet.env.core import Episodes, check_actions, load
+from fleet.scenario import Scenario
+
+
+class BatchedFleetEnv:
+    """``num_envs`` episodes stepped together (one block of the engine, up to 1,000).
+
+    ``reset(seed) -> obs`` (num_envs, agents, obs_dim) float32;
+    ``step(actions (num_envs, agents, 2)) -> obs, rewards, terminations,
+    truncations, infos``, the first four arrays (num_envs, agents[, obs_dim]).
+    Episode e is trial e of block 0 of ``seed`` in ``fleet run``. An agent
+    that has landed (terminated) or timed out (truncated) stays so, with
+    reward 0 and its last observation, until every episode is over
+    (``done``); then call ``reset`` again (episodes start together: there
+    is no automatic reset). ``infos``: arrays (num_envs, agents) ``fix``
+    (a fix arrived), ``landed`` (touchdown in this step), ``contacts``, and
+    ``landing_error_m`` (NaN until touchdown). Other keywords as
+    :func:`fleet.env.glider_fleet_v0.parallel_env`.
+    """
+
+    def __init__(self, scenario: str | Path | Scenario | None = None, num_envs: int = 64,
+                 overrides: dict[str, Any] | None = None, controlled_groups: list[str] | None = None,
+                 **kwargs):  # fmt: skip
+        if not 1 <= int(num_envs) <= C.BLOCK_TRIALS:
+            raise ValueError(f"num_envs must be 1 to {C.BLOCK_TRIALS} (one engine block), got {num_envs}")
+        self.num_envs = int(num_envs)
+        self._core = Episodes(load(scenario, overrides), controlled_groups, **kwargs)
+        self.agents = list(self._core.agents)
+        self.obs_dim = self._core.obs_dim
+        self.state_dim = self._core.state_dim
+        self.observation_fields = self._core.fields
+        self.action_bound = self._core.action_bound.astype(np.float32)  # (agents,) m/s per axis
+        self._error = None
+
+    @property
+    def num_agents(self) -> int:
+        return len(self.agents)
+
+    @property
+    def done(self) -> bool:
+        """True when every agent of every episode has landed or timed out."""
+        return self._error is not None and not self._alive.any()
+
+    def reset(self, seed: int = 0) -> np.ndarray:
+        if int(seed) < 0:
+            raise ValueError(f"seed must be at least 0, got {seed}")
+        obs = self._core.reset(self.num_envs, int(seed))
+        self._alive = np.ones((self.num_envs, self.num_agents), dtype=bool)
+        self._error = np.full((self.num_envs, self.num_agents), np.nan)
+        return obs.astype(np.float32)
+
+    def step(self, actions: np.ndarray):
+        if self._error is None:
+            raise RuntimeError("call reset() before step()")
+        if self.done:
+            raise RuntimeError("every episode is over: call reset()")
+        a = np.asarray(actions)
+        want = (self.num_envs, self.num_agents, 2)
+        if a.shape != want:
+            raise ValueError(f"actions must have shape {want} (envs, agents, east/north m/s), got {a.shape}")
+        cmd = check_actions(a, self._core.action_bound, "BatchedFleetEnv.step")
+        obs, reward, term, trunc, ev = self._core.step(cmd)
+        reward = np.where(self._alive, reward, 0.0)
+        landed = ev["landed"]
+        if landed.any():
+            self._error[landed] = self._core.landing_errors()[landed]
+        self._alive &= ~(term | trunc)
+        infos = {"fix": ev["fix"], "landed": landed, "contacts": ev["contacts"], "landing_error_m": self._error.copy()}
+        return obs.astype(np.float32), reward.astype(np.float32), term, trunc, infos
+
+    def state(self) -> np.ndarray:
+        """(num_envs, state_dim) float32: the global state of each episode (docs/env.md)."""
+        return self._core.global_state()

@@ -1,0 +1,194 @@
+"""``glider_fleet_v0``: the fleet as a PettingZoo environment, one agent per controlled vehicle.
+
+    from fleet.env import glider_fleet_v0
+    env = glider_fleet_v0.parallel_env(scenario="scenarios/fleet/row_of_8_staggered.yaml")
+    obs, infos = env.reset(seed=1)
+    while env.agents:
+        actions = {a: env.action_space(a).sample() for a in env.agents}
+        obs, rewards, terminations, truncations, infos = env.step(actions)
+
+Each step is a step of the engine (:func:`fleet.engine.advance_in_place`),
+so physics, channel, currents, collisions and landing are those of
+``fleet run`` for the same scenario and seed; the episode is trial 0 of
+block 0 of that seed. Spaces, rewards and infos: docs/env.md.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec
+
+from fleet.env.core import STATE_FIELDS, Episodes, check_actions, load
+from fleet.guidance.observation import ALTIMETER_RANGE_M
+from fleet.scenario import Scenario
+
+
+class GliderFleetEnv(ParallelEnv):
+    """The parallel environment; see :func:`parallel_env` for the arguments."""
+
+    metadata = {"name": "glider_fleet_v0", "render_modes": ["rgb_array"], "is_parallelizable": True,
+                "render_fps": 10}  # fmt: skip
+
+    def __init__(self, scenario: str | Path | Scenario | None = None, overrides: dict[str, Any] | None = None,
+                 controlled_groups: list[str] | None = None, neighbours: int = 0, collision_penalty: float = 10.0,
+                 dense_reward: bool = False, dense_weight: float = 1.0,
+                 altimeter_range_m: float = ALTIMETER_RANGE_M, render_mode: str | None = None):  # fmt: skip
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        sc = load(scenario, overrides)
+        self._core = Episodes(sc, controlled_groups, neighbours, collision_penalty, dense_reward, dense_weight,
+                              altimeter_range_m)  # fmt: skip
+        self.scenario = self._core.scenario
+        self.render_mode = render_mode
+        self.possible_agents = list(self._core.agents)
+        self.agents: list[str] = []
+        self._column = {a: i for i, a in enumerate(self.possible_agents)}
+        self._obs_space = spaces.Box(self._core.low, self._core.high, dtype=np.float32)
+        self._act_spaces = {a: spaces.Box(-np.float32(b), np.float32(b), (2,), np.float32)
+                            for a, b in zip(self.possible_agents, self._core.action_bound, strict=True)}  # fmt: skip
+        self.state_space = spaces.Box(-np.inf, np.inf, (self._core.state_dim,), np.float32)
+        self._seeds = np.random.SeedSequence(self.scenario.seed)
+        self._seed = None
+        self._live = np.zeros(len(self.possible_agents), dtype=bool)
+
+    # spaces ---------------------------------------------------------------
+    def observation_space(self, agent: str) -> spaces.Box:
+        """The agent's observation space (the same object on every call, as the API expects)."""
+        self._agent(agent)
+        return self._obs_space
+
+    def action_space(self, agent: str) -> spaces.Box:
+        self._agent(agent)
+        return self._act_spaces[agent]
+
+    @property
+    def observation_fields(self) -> tuple[str, ...]:
+        """The names of the observation's entries (docs/env.md)."""
+        return self._core.fields
+
+    @property
+    def state_fields(self) -> tuple[str, ...]:
+        return tuple(f"{f}_{j}" for j in range(self._core.params.vehicles) for f in STATE_FIELDS) + (
+            "ship_east_m", "ship_north_m")  # fmt: skip
+
+    def _agent(self, agent: str) -> int:
+        try:
+            return self._column[agent]
+        except KeyError:
+            raise ValueError(f"unknown agent {agent!r} (agents: {', '.join(self.possible_agents)})") from None
+
+    # episode --------------------------------------------------------------
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        """Start an episode: ``seed`` fixes it (the same seed, the same episode); None draws the next seed."""
+        if seed is None:
+            seed = int(self._seeds.spawn(1)[0].generate_state(1)[0])
+        elif int(seed) < 0:
+            raise ValueError(f"seed must be at least 0, got {seed}")
+        self._seed = int(seed)
+        obs = self._core.reset(1, self._seed)
+        self.agents = list(self.possible_agents)
+        self._live[:] = True
+        return self._obs_dict(obs[0], self.agents), {a: {} for a in self.agents}
+
+    def step(self, actions: dict[str, Any]):
+        if self._core.state is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.agents:
+            raise RuntimeError("the episode is over (every agent has landed or timed out): call reset()")
+        cmd = np.zeros((len(self.possible_agents), 2))
+        for agent, action in actions.items():
+            i = self._agent(agent)
+            a = np.asarray(action, dtype=np.float64)
+            if a.shape != (2,):
+                raise ValueError(f"action of {agent} must have shape (2,) (east, north m/s), got {a.shape}")
+            if not self._live[i]:
+                raise ValueError(f"action for {agent}, which has already landed or timed out")
+            cmd[i] = a
+        cmd = check_actions(cmd, self._core.action_bound, "step")
+        live = list(self.agents)
+        obs, reward, term, trunc, ev = self._core.step(cmd[None])
+        cols = [self._column[a] for a in live]
+        obs_d = self._obs_dict(obs[0], live)
+        rew = {a: float(reward[0, i]) for a, i in zip(live, cols, strict=True)}
+        terms = {a: bool(term[0, i]) for a, i in zip(live, cols, strict=True)}
+        truncs = {a: bool(trunc[0, i]) for a, i in zip(live, cols, strict=True)}
+        infos: dict[str, dict] = {a: {} for a in live}
+        for a, i in zip(live, cols, strict=True):
+            if ev["fix"][0, i]:
+                infos[a]["fixes"] = [self._core.fix_record(0, i, obs[0, i])]
+            if ev["contacts"][0, i]:
+                infos[a]["contacts"] = int(ev["contacts"][0, i])
+            if ev["landed"][0, i]:
+                infos[a]["landing"] = self._core.landing_record(0, i)
+            if terms[a] or truncs[a]:
+                self._live[i] = False
+        self.agents = [a for a in live if self._live[self._column[a]]]
+        return obs_d, rew, terms, truncs, infos
+
+    def _obs_dict(self, obs: np.ndarray, agents: list[str]) -> dict[str, np.ndarray]:
+        obs32 = obs.astype(np.float32)
+        return {a: obs32[self._column[a]] for a in agents}
+
+    def state(self) -> np.ndarray:
+        """The global state (``state_fields``): every vehicle's truth and the ship, for centralised critics."""
+        if self._core.state is None:
+            raise RuntimeError("call reset() before state()")
+        return self._core.global_state()[0]
+
+    def render(self):
+        if self.render_mode is None:
+            import gymnasium
+
+            gymnasium.logger.warn("render() without a render_mode: create the env with render_mode='rgb_array'")
+            return None
+        if self._core.state is None:
+            raise RuntimeError("call reset() before render()")
+        from fleet.env.render import plan_view
+
+        return plan_view(self._core, 0)
+
+    def close(self) -> None:
+        return None
+
+    @property
+    def time_s(self) -> float:
+        return 0.0 if self._core.state is None else self._core.state.time_s
+
+    @property
+    def engine_state(self):
+        """The engine's state of this episode (a :class:`fleet.state.FleetState` of one trial): the truth."""
+        return self._core.state
+
+    @property
+    def params(self):
+        return self._core.params
+
+
+def parallel_env(scenario: str | Path | Scenario | None = None, overrides: dict[str, Any] | None = None,
+                 controlled_groups: list[str] | None = None, **kwargs) -> GliderFleetEnv:  # fmt: skip
+    """The parallel environment.
+
+    ``scenario``: a scenario file, a :class:`fleet.scenario.Scenario`, or None (the
+    built-in default); ``overrides``: dotted paths as ``fleet run --set``
+    (``{"fleet.glider.count": 16}``); ``controlled_groups``: the groups the
+    agents drive (default: every steerable group; the others keep their
+    scenario's law). Keywords: ``neighbours`` (k nearest neighbours' fixes in
+    the observation, default 0), ``collision_penalty`` (per contact, default
+    10), ``dense_reward`` and ``dense_weight``, ``altimeter_range_m``,
+    ``render_mode`` (None or ``"rgb_array"``).
+    """
+    return GliderFleetEnv(scenario, overrides, controlled_groups, **kwargs)
+
+
+def env(scenario: str | Path | Scenario | None = None, overrides: dict[str, Any] | None = None,
+        controlled_groups: list[str] | None = None, **kwargs):  # fmt: skip
+    """The AEC environment: :func:`parallel_env` through PettingZoo's ``parallel_to_aec``."""
+    return parallel_to_aec(parallel_env(scenario, overrides, controlled_groups, **kwargs))
+
+
+raw_env = GliderFleetEnv

@@ -1,0 +1,62 @@
+"""Commands for the vehicles whose velocity comes in from outside the compiled step.
+
+Laws that are policies (``pursuit``, ``kalman``: :data:`fleet.guidance.policies.POLICIES`)
+and an outside policy (``fleet evaluate``, or the environment's uncontrolled
+groups) run here, once per step, on the observation of every vehicle
+(:func:`fleet.guidance.observation.observe`); the engine feeds the result to
+the step as its ``commands``. One :class:`Driver` serves one block of trials.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fleet.guidance.control import Law
+from fleet.guidance.observation import PolicySpec, observe
+from fleet.guidance.policies import POLICIES, PolicyFactory, check_commands
+
+
+class Driver:
+    """The commanded velocities of a block's policy-driven vehicles, step by step (it keeps their filters).
+
+    ``policy``: a factory ``(spec, trials) -> policy`` for the vehicles whose
+    law is ``external`` (None: the caller commands them).
+    """
+
+    def __init__(self, params, trials: int, policy: PolicyFactory | None = None):
+        self.trials = int(trials)
+        self.shape = (self.trials, params.vehicles, 2)
+        law = params.kernel.vehicles["law"]
+        self.parts: list[tuple[np.ndarray, object, str]] = []
+        spec = None
+        for name in Law.policies():
+            mask = law == Law[name]
+            if mask.any():
+                spec = spec or PolicySpec.from_params(params)
+                self.parts.append((mask, POLICIES[name](spec, self.trials), f"law {name!r}"))
+        if policy is not None and params.external.any():
+            spec = spec or PolicySpec.from_params(params)
+            self.parts.append((params.external, policy(spec, self.trials), f"policy {_name(policy)}"))
+
+    @property
+    def active(self) -> bool:
+        return bool(self.parts)
+
+    @property
+    def drives_external(self) -> bool:
+        return any(who.startswith("policy") for _, _, who in self.parts)
+
+    def __call__(self, state, params, commands: np.ndarray | None = None) -> np.ndarray | None:
+        """The step's commands: ``commands`` (or zeros) with the policies' vehicles filled in."""
+        if not self.parts:
+            return commands
+        cmd = np.zeros(self.shape) if commands is None else np.array(commands, dtype=float)
+        obs = observe(state, params)
+        for mask, policy, who in self.parts:
+            out = check_commands(policy.act(obs), self.shape, who)
+            cmd[:, mask] = out[:, mask]
+        return cmd
+
+
+def _name(policy) -> str:
+    return getattr(policy, "__qualname__", None) or type(policy).__name__

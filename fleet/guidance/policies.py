@@ -1,0 +1,349 @@
+"""Controllers as policies: observations in, commanded lateral velocities out, for many vehicles at once.
+
+A policy is made for one batch (``factory(spec, trials)``, a
+:class:`~fleet.guidance.observation.PolicySpec`) and then called once per
+step, ``act(obs) -> (trials, vehicles, 2)`` m/s east and north, ``obs`` the
+``(trials, vehicles, D)`` array of :func:`fleet.guidance.observation.observe`
+(the same fields, float32, that the multi-agent environment gives each
+agent). It may keep state between calls (a filter); it is never shown the
+truth. The same policy object drives:
+
+- a scenario's group, as its ``control.law`` (``pursuit``, ``kalman``): the
+  engine steps the block from Python and feeds the policy's commands in;
+- ``fleet evaluate POLICY SCENARIO``;
+- the environment (:func:`env_policy` wraps it for PettingZoo's dicts).
+
+The built-in laws (docs/controllers.md):
+
+``proportional_angle``
+    the study's law, -K alpha zdot (Eq. 3.6), alpha the held fix's angle at the current depth.
+``filtered``
+    the same on the low-pass filtered angle (Eq. 3.14, ``filter_tau_s``).
+``pursuit``
+    the held fix, carried forward by the vehicle's own commands since its
+    time of validity, steered to zero over the time to go.
+``kalman``
+    a Kalman filter per axis on (offset, current) from the time-stamped,
+    delayed fixes, then the time-to-go law on the predicted landing offset.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from typing import Protocol
+
+import numpy as np
+
+from fleet.guidance.observation import PolicySpec
+
+# observation columns (fleet.guidance.observation.OBS_FIELDS)
+_OFF, _AGE, _FIXES, _DEPTH, _ALT, _DIVE, _SINCE = slice(0, 2), 2, 3, 4, 5, 6, 7
+
+
+class Policy(Protocol):
+    def act(self, obs: np.ndarray) -> np.ndarray: ...
+
+
+PolicyFactory = Callable[[PolicySpec, int], Policy]
+
+
+def saturate(cmd: np.ndarray, vmax: np.ndarray) -> np.ndarray:
+    """Limit each (..., 2) command's magnitude to vmax (per vehicle, broadcast), as the engine does."""
+    speed = np.hypot(cmd[..., 0], cmd[..., 1])
+    scale = np.where(speed > vmax, vmax / np.where(speed > 0, speed, 1.0), 1.0)
+    return cmd * scale[..., None]
+
+
+def _gain(spec: PolicySpec, name: str, default: float) -> np.ndarray:
+    return np.array([getattr(c, name, default) for c in spec.controls], dtype=float)
+
+
+class ProportionalAngle:
+    """The study's law (Eq. 3.6): v = -K alpha zdot_nominal on the held fix's angle at the current depth.
+
+    ``filter_tau_s`` > 0 low-pass filters the angle first (Eq. 3.14, ``filtered``).
+    Gains default to each group's ``control`` in the scenario.
+    """
+
+    def __init__(self, spec: PolicySpec, trials: int, gain: float | None = None, filter_tau_s: float | None = None):
+        v = spec.vehicles
+        self.gain = np.full(v, gain, dtype=float) if gain is not None else _gain(spec, "gain", 1.0)
+        tau = np.full(v, filter_tau_s, dtype=float) if filter_tau_s is not None else _gain(spec, "filter_tau_s", 0.0)
+        self.kf = spec.dt_s / (tau + spec.dt_s)
+        self.ref = spec.nominal_dive_mps
+        self.vmax = spec.vmax_mps
+        self.filtered = np.zeros((trials, v, 2))
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        depth = obs[..., _DEPTH, None].astype(float)
+        off = obs[..., _OFF].astype(float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            angle = np.where(depth > 0, np.arctan(off / depth), np.arctan2(off, depth))
+        angle = np.where(obs[..., _FIXES, None] > 0, angle, 0.0)
+        self.filtered = (1.0 - self.kf[:, None]) * self.filtered + self.kf[:, None] * angle
+        falling = obs[..., _SINCE] >= 0
+        self.filtered[~falling] = 0.0
+        cmd = -self.gain[:, None] * self.filtered * self.ref[:, None]
+        return saturate(cmd, self.vmax)
+
+
+class Filtered(ProportionalAngle):
+    """Eq. 3.14: the study's law on the low-pass filtered angle (default tau 10 s where the group sets none)."""
+
+    def __init__(self, spec: PolicySpec, trials: int, gain: float | None = None, filter_tau_s: float | None = None):
+        if filter_tau_s is None and not any(c.filter_tau_s for c in spec.controls):
+            filter_tau_s = 10.0
+        super().__init__(spec, trials, gain, filter_tau_s)
+
+
+class _Tracker:
+    """Shared bookkeeping: the clock, the commanded displacement since each step, time to go."""
+
+    HISTORY = 128  # steps of commanded displacement kept to carry a delayed fix forward
+
+    def __init__(self, spec: PolicySpec, trials: int, min_time_to_go_s: float | None = None):
+        v = spec.vehicles
+        self.spec = spec
+        self.dt = spec.dt_s
+        self.vmax = spec.vmax_mps
+        self.depth = spec.depth_m
+        floor = _gain(spec, "min_time_to_go_s", 0.0) if min_time_to_go_s is None else np.full(v, min_time_to_go_s)
+        self.min_tgo = np.maximum(floor, spec.dt_s)
+        self.cmd = np.zeros((trials, v, 2))  # the last command (already saturated: what the vehicle flew)
+        self.fixes = np.zeros((trials, v))
+        self.since = np.full((trials, v), -np.inf)  # time since drop at the last call
+        # ring of the cumulative commanded displacement at the last HISTORY calls, and their times
+        self.moved = np.zeros((trials, v, 2))
+        self.ring = np.zeros((self.HISTORY, trials, v, 2))
+        self.calls = 0
+
+    def advance(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Account for the last step; return (h, elapsed since the last call, new-fix mask)."""
+        since = obs[..., _SINCE].astype(float)
+        h = np.clip(since - np.maximum(self.since, 0.0), 0.0, None)
+        h = np.where(since > 0, np.minimum(h, np.maximum(since, 0.0)), 0.0)
+        self.moved += self.cmd * h[..., None]
+        slot = self.calls % self.HISTORY
+        self.ring[slot] = self.moved
+        self.calls += 1
+        self.since = since
+        fixes = obs[..., _FIXES].astype(float)
+        new = fixes > self.fixes
+        self.fixes = fixes
+        return h, since, new
+
+    def moved_since(self, lag_s: np.ndarray) -> np.ndarray:
+        """(n, v, 2) commanded displacement over the last ``lag_s`` seconds (n, v), up to this call.
+
+        Calls come one step apart: the displacement at ``now - lag`` lies
+        between the entries ``b`` and ``b - 1`` calls back, b = ceil(lag / dt);
+        lags beyond the kept history are clamped to its oldest entry.
+        """
+        kept = min(self.calls, self.HISTORY) - 1
+        steps = np.clip(lag_s / self.dt, 0.0, kept)
+        back = np.ceil(steps - 1e-9).astype(np.int64)
+        frac = back - steps  # of the step after the entry `back` calls back
+        last = self.calls - 1
+        older = ((last - back) % self.HISTORY)[None, ..., None]
+        newer = ((last - np.maximum(back - 1, 0)) % self.HISTORY)[None, ..., None]
+        a = np.take_along_axis(self.ring, older, axis=0)[0]
+        b = np.take_along_axis(self.ring, newer, axis=0)[0]
+        return self.moved - (a + (b - a) * frac[..., None])
+
+    def time_to_go(self, obs: np.ndarray) -> np.ndarray:
+        """(n, v) estimated time to touchdown (s), at least the floor: altimeter, else the nominal depth."""
+        depth = obs[..., _DEPTH].astype(float)
+        alt = obs[..., _ALT].astype(float)
+        dive = np.maximum(obs[..., _DIVE].astype(float), 0.05 * self.spec.nominal_dive_mps)
+        dive = np.where(obs[..., _DIVE] > 0, dive, self.spec.nominal_dive_mps)
+        remaining = np.where(alt >= 0, alt, np.maximum(self.depth - depth, 0.0))
+        return np.maximum(remaining / dive, self.min_tgo)
+
+    def finish(self, cmd: np.ndarray, falling: np.ndarray) -> np.ndarray:
+        cmd = np.where(falling[..., None], saturate(cmd, self.vmax), 0.0)
+        self.cmd = cmd
+        return cmd
+
+
+class Pursuit(_Tracker):
+    """Steer the estimated offset to zero over the estimated time to go: v = -x_hat / T_go.
+
+    x_hat is the held fix carried forward by the vehicle's own commanded
+    displacement since the fix's time of validity; no filtering and no
+    current estimate (a baseline: it chases each fix's noise).
+    """
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        _, since, _ = self.advance(obs)
+        age = obs[..., _AGE].astype(float)
+        has = obs[..., _FIXES] > 0
+        est = obs[..., _OFF].astype(float) + self.moved_since(age)
+        est = np.where(has[..., None], est, 0.0)
+        tgo = self.time_to_go(obs)
+        return self.finish(-est / tgo[..., None], since >= 0)
+
+
+class Kalman(_Tracker):
+    """A Kalman filter per axis on the state (offset x, current u), then the time-to-go law.
+
+    Process model over a step h, with the commanded velocity c: x' = x + (c + u) h + w,
+    Var w = sigma_p^2 h (the scenario's white drift, current and sway);
+    u' = a u + e, a = exp(-h / tau_u), Var e = sigma_u^2 (1 - a^2) + q h: the
+    scenario's OU current as the vehicle meets it (tau_u from its correlation
+    time and length at the dive rate), plus a random walk q =
+    ``current_walk_mps_per_sqrt_s``^2 for what the scenario does not state
+    (profiles, steady currents). The prior on u is N(0, sigma_u^2 +
+    ``current_prior_sigma_mps``^2); on x, the release point's offset with
+    ``initial_offset_sigma_m``.
+
+    A fix of time of validity t_v, received at t, measures x(t_v) = x(t) - D -
+    u (t - t_v), D the vehicle's own commanded displacement since t_v: the
+    update uses H = [1, -(t - t_v)] (latency corrected; the process noise
+    over the delay is neglected, seconds against the current's minutes). Its
+    variance is the USBL model's at the fix's depth: the bearing noise
+    through the geometry, sigma_alpha (d^2 + h^2) / d per axis, plus range
+    noise, GPS and the slant range's fraction. Fixes whose innovation exceeds
+    ``outlier_gate_sigma`` are rejected (outliers).
+
+    Law: v = -x_hat / T - u_hat, which cancels the current and closes the
+    offset over the time to go T (floored by ``min_time_to_go_s``, at least
+    one step), saturated.
+    """
+
+    def __init__(self, spec: PolicySpec, trials: int, current_prior_sigma_mps: float | None = None,
+                 current_walk_mps_per_sqrt_s: float | None = None, initial_offset_sigma_m: float | None = None,
+                 outlier_gate_sigma: float | None = None, min_time_to_go_s: float | None = None):  # fmt: skip
+        super().__init__(spec, trials, min_time_to_go_s)
+        v = spec.vehicles
+
+        def knob(value, name, default):
+            return np.full(v, value, dtype=float) if value is not None else _gain(spec, name, default)
+
+        prior_u = knob(current_prior_sigma_mps, "current_prior_sigma_mps", 0.1)
+        self.walk2 = knob(current_walk_mps_per_sqrt_s, "current_walk_mps_per_sqrt_s", 0.0) ** 2
+        sigma_x0 = knob(initial_offset_sigma_m, "initial_offset_sigma_m", 5.0)
+        self.gate2 = knob(outlier_gate_sigma, "outlier_gate_sigma", 5.0) ** 2
+        self.q_x = spec.process_sigma_m_per_sqrt_s**2
+        self.ou2 = spec.current_sigma_mps**2
+        # the OU field decorrelates in time (tau) and as the vehicle sinks through it (length / dive rate)
+        if spec.current_sigma_mps > 0:
+            self.tau_u = 1.0 / (1.0 / spec.current_tau_s + spec.nominal_dive_mps / spec.current_length_m)
+        else:
+            self.tau_u = np.full(v, np.inf)
+        shape = (trials, v, 2)
+        self.x = np.broadcast_to(spec.release_m - spec.target_m, shape).copy()
+        self.u = np.zeros(shape)
+        self.pxx = np.broadcast_to((sigma_x0**2)[:, None], shape).copy()
+        self.pxu = np.zeros(shape)
+        self.puu = np.broadcast_to((self.ou2 + prior_u**2)[:, None], shape).copy()
+        self.rejected = np.zeros((trials, v), dtype=np.int64)
+
+    def _predict(self, h: np.ndarray) -> None:
+        h2 = h[..., None]
+        a = np.exp(-h2 / self.tau_u[:, None])
+        self.x += (self.cmd + self.u) * h2
+        self.u *= a
+        # P = F P F' + Q with F = [[1, h], [0, a]]
+        pxx = self.pxx + 2 * h2 * self.pxu + h2 * h2 * self.puu + self.q_x[:, None] * h2
+        pxu = a * (self.pxu + h2 * self.puu)
+        puu = a * a * self.puu + self.ou2 * (1 - a * a) + self.walk2[:, None] * h2
+        self.pxx, self.pxu, self.puu = pxx, pxu, puu
+
+    def _measurement_var(self, z: np.ndarray, depth_v: np.ndarray) -> np.ndarray:
+        s = self.spec
+        d = np.maximum(depth_v, 1.0)[..., None]
+        horiz = z + (s.target_m - s.ship_at_drop_m)[None]  # from the ship, per axis
+        slant = np.sqrt(d * d + np.sum(horiz * horiz, axis=-1, keepdims=True))
+        bearing = s.bearing_sigma_rad * (d * d + horiz * horiz) / d
+        rng = (s.range_sigma_m + s.range_sigma_fraction * slant) * np.abs(horiz) / slant
+        return bearing**2 + rng**2 + s.gps_sigma_m**2
+
+    def _update(self, new: np.ndarray, obs: np.ndarray, since: np.ndarray) -> None:
+        age = obs[..., _AGE].astype(float)
+        z = obs[..., _OFF].astype(float)
+        depth_v = obs[..., _DEPTH].astype(float) - obs[..., _DIVE].astype(float) * age
+        r = self._measurement_var(z, depth_v)
+        lag = age[..., None]
+        pred = self.x - self.moved_since(age) - self.u * lag
+        # H = [1, -lag]
+        hp_x = self.pxx - lag * self.pxu
+        hp_u = self.pxu - lag * self.puu
+        s = hp_x - lag * hp_u + r
+        innov = z - pred
+        ok = new & (np.sum(innov * innov / s, axis=-1) <= 2.0 * self.gate2)
+        self.rejected += new & ~ok
+        m = ok[..., None]
+        kx, ku = hp_x / s, hp_u / s
+        self.x = np.where(m, self.x + kx * innov, self.x)
+        self.u = np.where(m, self.u + ku * innov, self.u)
+        pxx = self.pxx - kx * hp_x
+        pxu = self.pxu - kx * hp_u
+        puu = self.puu - ku * hp_u
+        self.pxx = np.where(m, pxx, self.pxx)
+        self.pxu = np.where(m, pxu, self.pxu)
+        self.puu = np.where(m, puu, self.puu)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        h, since, new = self.advance(obs)
+        falling = since >= 0
+        self._predict(h)
+        if new.any():
+            self._update(new, obs, since)
+        tgo = self.time_to_go(obs)[..., None]
+        return self.finish(-self.x / tgo - self.u, falling)
+
+
+class Zero:
+    """No steering (``none``)."""
+
+    def __init__(self, spec: PolicySpec, trials: int):
+        self.shape = (trials, spec.vehicles, 2)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return np.zeros(self.shape)
+
+
+#: The built-in policies by name (``fleet evaluate NAME``; a scenario law of the same name).
+POLICIES: dict[str, PolicyFactory] = {
+    "none": Zero,
+    "proportional_angle": ProportionalAngle,
+    "filtered": Filtered,
+    "pursuit": Pursuit,
+    "kalman": Kalman,
+}
+
+
+def resolve_policy(name: str) -> PolicyFactory:
+    """A built-in name, or ``module:callable`` (a factory ``(spec, trials) -> policy`` with ``act``)."""
+    if name in POLICIES:
+        return POLICIES[name]
+    if ":" not in name:
+        known = ", ".join(sorted(POLICIES))
+        raise ValueError(f"unknown policy {name!r}: use one of {known}, or module:callable")
+    module, _, attr = name.partition(":")
+    try:
+        obj = importlib.import_module(module)
+    except ImportError as exc:
+        raise ValueError(f"policy {name!r}: cannot import module {module!r} ({exc})") from None
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise ValueError(f"policy {name!r}: module {module!r} has no attribute {attr!r}")
+        obj = getattr(obj, part)
+    if not callable(obj):
+        raise ValueError(f"policy {name!r} is not callable")
+    return obj
+
+
+def check_commands(cmd, shape: tuple[int, ...], who: str) -> np.ndarray:
+    """A policy's output as a float array of ``shape``; a one-line error otherwise."""
+    out = np.asarray(cmd, dtype=float)
+    if out.shape != shape:
+        raise ValueError(f"{who} returned commands of shape {out.shape}, expected {shape}")
+    if not np.isfinite(out).all():
+        raise ValueError(f"{who} returned NaN or infinite commands")
+    return out
+
+
+__all__ = ["POLICIES", "Filtered", "Kalman", "Policy", "PolicyFactory", "ProportionalAngle", "Pursuit", "Zero",
+           "check_commands", "resolve_policy", "saturate"]  # fmt: skip
