@@ -21,7 +21,7 @@ from fleet.acoustics.channel import ChannelParams, Timing, channel_params, infli
 from fleet.acoustics.presets import clock_drift_ppm, resolve_usbl
 from fleet.collisions import BodyParams, Outcome
 from fleet.deployment import build_plan
-from fleet.guidance.control import Law, filter_coefficient
+from fleet.guidance.control import Law, filter_coefficient, filter_tau
 from fleet.landing import Shapes, build_shapes
 from fleet.ocean.currents import CurrentKind, OuParams, Profile
 from fleet.ocean.seafloor import Floor, Heightfield, build_heightfield
@@ -209,7 +209,7 @@ def _vehicle_params(scenario: Scenario, plan) -> np.ndarray:
     vp["model"] = per(lambda g: Model.code(g.model), np.int64)
     vp["law"] = per(lambda g: Law.code(g.control.law), np.int64)
     vp["gain"] = per(lambda g: g.control.gain)
-    vp["kf"] = per(lambda g: filter_coefficient(g.control.filter_tau_s, dt))
+    vp["kf"] = per(lambda g: filter_coefficient(filter_tau(g.control), dt))
     vp["vmax_mps"] = per(lambda g: math.inf if g.max_lateral_speed_mps is None else g.max_lateral_speed_mps)
     vp["noise_m_per_sqrt_s"] = per(lambda g: math.hypot(sigma_w, g.sway_sigma_m_per_sqrt_s))
     vp["target_m"], vp["release_m"], vp["drop_s"] = plan.target_m, plan.release_m, plan.drop_s

@@ -78,6 +78,13 @@ class BatchedFleetEnv:
         infos = {"fix": ev["fix"], "landed": landed, "contacts": ev["contacts"], "landing_error_m": self._error.copy()}
         return obs.astype(np.float32), reward.astype(np.float32), term, trunc, infos
 
+    def policy(self, policy):
+        """A fleet policy (a built-in name or a factory) made for these envs: ``policy.act(obs) -> actions``."""
+        from fleet.guidance.policies import resolve_policy
+
+        factory = resolve_policy(policy) if isinstance(policy, str) else policy
+        return factory(self._core.policy_spec(), self.num_envs)
+
     def state(self) -> np.ndarray:
         """(num_envs, state_dim) float32: the global state of each episode (docs/env.md)."""
         return self._core.global_state()

@@ -97,6 +97,12 @@ class Episodes:
         self.state = None
         self.low, self.high = self._bounds()
 
+    def policy_spec(self):
+        """What a policy may know of the agents (fleet.guidance.observation.PolicySpec), saturated at the action bound."""
+        from fleet.guidance.observation import PolicySpec
+
+        return PolicySpec.from_params(self.params).subset(self.agent_index, self.action_bound)
+
     @staticmethod
     def agent_names(params) -> list[str]:
         names, seen = [], {}

@@ -169,6 +169,29 @@ class GliderFleetEnv(ParallelEnv):
         return self._core.params
 
 
+class EnvPolicy:
+    """A fleet policy (``fleet.guidance.policies``, by name or factory) acting on the env's observation dicts.
+
+        policy = EnvPolicy("kalman", env)          # after env.reset(); make a new one per episode
+        actions = policy(obs)                      # {agent: (2,) float32}
+    """
+
+    def __init__(self, policy, env: GliderFleetEnv):
+        from fleet.guidance.policies import resolve_policy
+
+        factory = resolve_policy(policy) if isinstance(policy, str) else policy
+        self.agents = list(env.possible_agents)
+        self.policy = factory(env._core.policy_spec(), 1)
+        self.last = np.zeros((1, len(self.agents), env._core.obs_dim))
+
+    def __call__(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        for i, a in enumerate(self.agents):
+            if a in obs:
+                self.last[0, i] = obs[a]
+        cmd = self.policy.act(self.last)[0].astype(np.float32)
+        return {a: cmd[i] for i, a in enumerate(self.agents) if a in obs}
+
+
 def parallel_env(scenario: str | Path | Scenario | None = None, overrides: dict[str, Any] | None = None,
                  controlled_groups: list[str] | None = None, **kwargs) -> GliderFleetEnv:  # fmt: skip
     """The parallel environment.

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from fleet._jit import compiled, optional
+from fleet.constants import THESIS_FILTER_TAU_S
 from fleet.modes import ModeEnum
 
 
@@ -19,18 +20,23 @@ class Law(ModeEnum):
         1,
         "lateral velocity = -K * alpha * nominal dive rate, alpha the (filtered) angle from the ship (Eq. 3.6)",
     )
-    external = (
+    filtered = (
         2,
+        "proportional_angle on the low-pass filtered angle (Eq. 3.14): filter_tau_s, or the study's 26.6 s "
+        "when it is 0",
+    )
+    external = (
+        3,
         "the caller's commands (fleet.engine.step(..., commands=...) or the multi-agent environment) set "
         "the commanded lateral velocity each step, saturated by max_lateral_speed_mps",
     )
     pursuit = (
-        3,
+        4,
         "the held fix carried forward by the vehicle's own commands, steered to zero over the time to go "
         "(a policy stepped from Python, fleet.guidance.policies; docs/controllers.md)",
     )
     kalman = (
-        4,
+        5,
         "a Kalman filter on (offset, current) per axis from the delayed, time-stamped fixes, then the "
         "time-to-go law (a policy stepped from Python, fleet.guidance.policies; docs/controllers.md)",
     )
@@ -57,13 +63,20 @@ def filter_coefficient(tau_s: float, dt_s: float) -> float:
     return dt_s / (tau_s + dt_s)
 
 
+def filter_tau(control) -> float:
+    """The low-pass time constant a group's law uses (s): its filter_tau_s, or the study's for ``filtered``."""
+    if control.law == Law.filtered.name and control.filter_tau_s == 0.0:
+        return THESIS_FILTER_TAU_S
+    return control.filter_tau_s
+
+
 @compiled
 def command(law: int, gain: float, angle_rad: float, ref_speed_mps: float) -> float:
     """Commanded lateral velocity on one axis from a built-in law (m/s).
 
-    proportional_angle: -K * alpha * zdot_ref (Eq. 3.6); none: 0.
+    proportional_angle and filtered: -K * alpha * zdot_ref (Eq. 3.6); none: 0.
     """
-    if law == Law.proportional_angle:
+    if law == Law.proportional_angle or law == Law.filtered:
         return -gain * angle_rad * ref_speed_mps
     return 0.0
 

@@ -145,6 +145,18 @@ class PolicySpec:
     def vehicles(self) -> int:
         return len(self.group_index)
 
+    def subset(self, index: np.ndarray, vmax_mps: np.ndarray | None = None) -> PolicySpec:
+        """The spec of the vehicles ``index`` only (the agents of an environment), in that order."""
+        index = np.asarray(index)
+        per = {}
+        for name, value in self.__dict__.items():
+            if isinstance(value, np.ndarray) and value.shape[:1] == (self.vehicles,):
+                per[name] = value[index]
+        per["controls"] = tuple(self.controls[j] for j in index)
+        if vmax_mps is not None:
+            per["vmax_mps"] = np.asarray(vmax_mps, dtype=float)
+        return type(self)(**{**self.__dict__, **per})
+
     @classmethod
     def from_params(cls, params, vmax_mps: np.ndarray | None = None) -> PolicySpec:
         """The spec of ``params``' scenario; ``vmax_mps`` overrides the saturation (the env's action bounds)."""

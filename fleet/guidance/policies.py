@@ -35,6 +35,8 @@ from typing import Protocol
 
 import numpy as np
 
+from fleet.constants import THESIS_FILTER_TAU_S
+from fleet.guidance.control import filter_tau
 from fleet.guidance.observation import PolicySpec
 
 # observation columns (fleet.guidance.observation.OBS_FIELDS)
@@ -69,7 +71,8 @@ class ProportionalAngle:
     def __init__(self, spec: PolicySpec, trials: int, gain: float | None = None, filter_tau_s: float | None = None):
         v = spec.vehicles
         self.gain = np.full(v, gain, dtype=float) if gain is not None else _gain(spec, "gain", 1.0)
-        tau = np.full(v, filter_tau_s, dtype=float) if filter_tau_s is not None else _gain(spec, "filter_tau_s", 0.0)
+        tau = np.full(v, float(filter_tau_s)) if filter_tau_s is not None else np.array([filter_tau(c) for c in
+                                                                                         spec.controls])  # fmt: skip
         self.kf = spec.dt_s / (tau + spec.dt_s)
         self.ref = spec.nominal_dive_mps
         self.vmax = spec.vmax_mps
@@ -89,11 +92,11 @@ class ProportionalAngle:
 
 
 class Filtered(ProportionalAngle):
-    """Eq. 3.14: the study's law on the low-pass filtered angle (default tau 10 s where the group sets none)."""
+    """Eq. 3.14: the study's law on the low-pass filtered angle (the group's filter_tau_s, else the study's 26.6 s)."""
 
     def __init__(self, spec: PolicySpec, trials: int, gain: float | None = None, filter_tau_s: float | None = None):
         if filter_tau_s is None and not any(c.filter_tau_s for c in spec.controls):
-            filter_tau_s = 10.0
+            filter_tau_s = THESIS_FILTER_TAU_S
         super().__init__(spec, trials, gain, filter_tau_s)
 
 

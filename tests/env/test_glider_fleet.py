@@ -306,3 +306,28 @@ def test_batched_env_matches_fleet_run_and_checks_its_input():
     assert np.array_equal(infos["landing_error_m"], err)
     assert np.allclose(total, -err)
     assert b.state().shape == (4, b.state_dim)
+
+
+def test_the_kalman_policy_drives_the_envs_as_it_drives_fleet_evaluate():
+    """The same policy object works on the env's float32 observations: a steady current is cancelled there too."""
+    from fleet.env.glider_fleet_v0 import EnvPolicy
+
+    ov = {"ocean.depth_m": 1000.0, "ocean.current.kind": ["white", "profile"], "ocean.current.profile.depths_m": [0.0],
+          "ocean.current.profile.east_mps": [0.05], "ocean.current.profile.north_mps": [0.0]}  # fmt: skip
+    b = BatchedFleetEnv(None, 64, ov)
+    obs = b.reset(seed=1)
+    policy = b.policy("kalman")
+    while not b.done:
+        obs, rew, term, trunc, infos = b.step(policy.act(obs))
+    kalman = float(np.sqrt(np.mean(infos["landing_error_m"] ** 2)))
+    b.reset(seed=1)
+    while not b.done:
+        *_, infos = b.step(np.zeros((64, 1, 2)))
+    drift = float(np.sqrt(np.mean(infos["landing_error_m"] ** 2)))  # 0.05 m/s x 1000 s = 50 m
+    assert kalman < 0.1 * drift
+    env = glider_fleet_v0.parallel_env(None, ov)
+    obs, _ = env.reset(seed=2)
+    pol = EnvPolicy("kalman", env)
+    while env.agents:
+        obs, rew, term, trunc, infos = env.step(pol(obs))
+    assert -rew["glider_0"] < 10.0
