@@ -70,6 +70,21 @@ class Scheduler(ModeEnum):
         "(idealised: the ship knows every range exactly)",
     )
     slots = 2, "one-way time slots, one per vehicle, on the vehicles' clocks"
+    stalest = (
+        3,
+        "as round_robin, but each interrogation goes to the falling vehicle whose last fix at the ship is "
+        "oldest (never fixed first; ties to the lowest index)",
+    )
+    directed = (
+        4,
+        "as round_robin, but each interrogation goes to the vehicle the caller chose (the environment's ship "
+        "agent, docs/env.md); when that vehicle is not falling, round-robin order",
+    )
+
+    @classmethod
+    def one_at_a_time(cls) -> tuple[str, ...]:
+        """The two-way schedulers that interrogate one vehicle and wait for its reply or the timeout."""
+        return cls.round_robin.name, cls.stalest.name, cls.directed.name
 
 
 #: Most events one trial may hold inside one step before the step is refused.
@@ -116,7 +131,7 @@ class ChannelParams(NamedTuple):
 CH_TRIAL = record_dtype(
     ("next_s", "f8"), ("busy_s", "f8"), ("tx_start_s", "f8", (2,)), ("tx_end_s", "f8", (2,)),
     ("next_event_s", "f8"), ("rr", "i8"), ("outstanding", "i8"), ("pings", "i8"), ("air_start", "i8"),
-    ("air_size", "i8"),
+    ("air_size", "i8"), ("choice", "i8"),
 )
 #: Each vehicle's side of the channel (n, v): a fix on its way down (pend_s its
 #: arrival at the vehicle, inf when none; pend_m (2) its offset from the target;
@@ -177,6 +192,7 @@ def initial_channel(cp: ChannelParams, n: int, drop_s: np.ndarray, clock_off: np
     trial["next_s"] = (0.0 if cp.downlink else math.inf) if cp.scheduler == Scheduler.slots else 0.0
     trial["tx_start_s"] = trial["tx_end_s"] = -np.inf
     trial["next_event_s"] = -np.inf
+    trial["choice"] = -1
     vehicle = zeros((n, v), CH_VEHICLE)
     vehicle["pend_s"] = np.inf
     vehicle["slot_next_s"] = first_slot
@@ -359,11 +375,8 @@ def _ship_action(i, te, t, dt, cp, ch, veh, sx, sy):
     tr.pings += 1
     frac = (te - t) / dt
     c = cp.c_mps
-    if cp.scheduler == Scheduler.round_robin:
-        j = _ring(tr.rr, v)
-        while veh[i, j].status != Status.FALLING:
-            j = _ring(j + 1, v)
-        tr.rr = j + 1
+    if cp.scheduler != Scheduler.staggered:  # one vehicle, then wait for its reply or the timeout
+        j = _next_one(cp, tr, veh[i], ch.vehicle[i], v)
         r = _slant(veh[i, j], frac, sx, sy)
         if _push(ch, i, j, te + r / c + cp.turnaround_s, te):
             tr.outstanding = 1
@@ -383,6 +396,32 @@ def _ship_action(i, te, t, dt, cp, ch, veh, sx, sy):
                 tr.outstanding += 1
             k += 1
     tr.next_s = te + cp.timeout_s + k * (cp.pulse_s + cp.guard_s)
+
+
+@compiled
+def _next_one(cp, tr, row, chv, v):
+    """The vehicle a one-at-a-time scheduler interrogates (one is falling).
+
+    stalest goes by the ship's own knowledge: the validity of the last fix it
+    made of each vehicle (``chv.pend_valid_s``; none yet when ``lat_n`` is 0).
+    """
+    if cp.scheduler == Scheduler.directed:
+        c = tr.choice
+        if 0 <= c < v and row[c].status == Status.FALLING:
+            return c
+    elif cp.scheduler == Scheduler.stalest:
+        best, oldest = -1, math.inf
+        for j in range(v):
+            if row[j].status == Status.FALLING:
+                key = chv[j].pend_valid_s if chv[j].lat_n > 0 else -math.inf  # never fixed: first
+                if key < oldest:
+                    best, oldest = j, key
+        return best
+    j = _ring(tr.rr, v)
+    while row[j].status != Status.FALLING:
+        j = _ring(j + 1, v)
+    tr.rr = j + 1
+    return j
 
 
 @compiled

@@ -24,6 +24,7 @@ import numpy as np
 
 from fleet import engine
 from fleet._random import take
+from fleet.acoustics.channel import Scheduler, Timing
 from fleet.guidance.control import Law
 from fleet.guidance.driver import Driver
 from fleet.guidance.observation import ALTIMETER_RANGE_M, obs_fields, observe
@@ -33,6 +34,10 @@ from fleet.scenario.yamlio import apply_overrides
 from fleet.state import FALLING, LANDED, PENDING, TIMED_OUT
 from fleet.vehicles.kinematic import Model
 
+#: per vehicle in the ship agent's observation, then the time (s): the age of
+#: the ship's last fix of it (-1 before the first), the ship's fixes of it, its
+#: depth (its transponder reports it, or the fix does), and whether it is falling
+SHIP_FIELDS = ("fix_age_s", "fixes", "depth_m", "falling")
 #: per vehicle in the global state (``state()``), then the ship's position (east, north)
 STATE_FIELDS = ("true_offset_east_m", "true_offset_north_m", "depth_m", "velocity_east_mps", "velocity_north_mps",
                 "dive_rate_mps", "fix_age_s", "status")  # fmt: skip
@@ -73,9 +78,15 @@ class Episodes:
 
     def __init__(self, scenario: Scenario, controlled_groups=None, neighbours: int = 0,
                  collision_penalty: float = 10.0, dense_reward: bool = False, dense_weight: float = 1.0,
-                 altimeter_range_m: float = ALTIMETER_RANGE_M):  # fmt: skip
+                 altimeter_range_m: float = ALTIMETER_RANGE_M, ship_agent: bool = False):  # fmt: skip
         if neighbours < 0:
             raise ValueError(f"neighbours must be at least 0, got {neighbours}")
+        self.ship_agent = bool(ship_agent)
+        if self.ship_agent:
+            if scenario.navigation.timing != Timing.two_way.name:
+                raise ValueError("ship_agent needs navigation.timing 'two_way' (the ship chooses whom to "
+                                 f"interrogate), not {scenario.navigation.timing!r}")  # fmt: skip
+            scenario = load(scenario, {"navigation.scheduler": Scheduler.directed.name})
         self.scenario = controlled(scenario, controlled_groups)
         self.params = build_params(self.scenario)
         p = self.params
@@ -153,8 +164,28 @@ class Episodes:
     def status(self) -> np.ndarray:
         return self.state.vehicles.status[:, self.agent_index]
 
-    def step(self, actions: np.ndarray):
+    @property
+    def ship_obs_dim(self) -> int:
+        return len(SHIP_FIELDS) * self.params.vehicles + 1
+
+    def ship_observe(self) -> np.ndarray:
+        """(trials, ship_obs_dim): per vehicle :data:`SHIP_FIELDS`, then the time (what the ship knows)."""
+        veh = self.state.vehicles
+        n, v = self.state.trials_shape
+        t = self.state.time_s
+        ch = self.state.channel.vehicle  # the ship's own record of its fixes
+        per = np.empty((n, v, len(SHIP_FIELDS)))
+        per[..., 0] = np.where(ch["lat_n"] > 0, t - ch["pend_valid_s"], -1.0)
+        per[..., 1] = ch["lat_n"]
+        per[..., 2] = veh.depth_m
+        per[..., 3] = veh.status == FALLING
+        return np.concatenate([per.reshape(n, -1), np.full((n, 1), t)], axis=1)
+
+    def step(self, actions: np.ndarray, ship_choice: np.ndarray | None = None):
         """Advance one step with ``actions`` (trials, agents, 2) m/s, already checked and clipped.
+
+        ``ship_choice`` (trials,): the vehicle the ship interrogates next (the
+        ``directed`` scheduler), with a ship agent.
 
         Returns (obs, reward, terminated, truncated, events): arrays (trials,
         agents[, ...]); ``events`` holds the masks of new fixes and landings and
@@ -167,6 +198,8 @@ class Episodes:
         cmd = np.zeros((n, p.vehicles, 2))
         cmd[:, self.agent_index] = actions
         cmd = self.driver(self.state, p, cmd)
+        if ship_choice is not None:
+            self.state.channel.trial["choice"] = ship_choice
         self.state, contacts = engine.advance_in_place(self.state, p, self.streams, cmd, self._held)
         status = self.status()
         landed = (status == LANDED) & (before != LANDED)

@@ -27,6 +27,9 @@ from fleet.env.core import STATE_FIELDS, Episodes, check_actions, load
 from fleet.guidance.observation import ALTIMETER_RANGE_M
 from fleet.scenario import Scenario
 
+#: the ship agent's name (with ``ship_agent=True``)
+SHIP = "ship"
+
 
 class GliderFleetEnv(ParallelEnv):
     """The parallel environment; see :func:`parallel_env` for the arguments."""
@@ -37,20 +40,26 @@ class GliderFleetEnv(ParallelEnv):
     def __init__(self, scenario: str | Path | Scenario | None = None, overrides: dict[str, Any] | None = None,
                  controlled_groups: list[str] | None = None, neighbours: int = 0, collision_penalty: float = 10.0,
                  dense_reward: bool = False, dense_weight: float = 1.0,
-                 altimeter_range_m: float = ALTIMETER_RANGE_M, render_mode: str | None = None):  # fmt: skip
+                 altimeter_range_m: float = ALTIMETER_RANGE_M, ship_agent: bool = False,
+                 render_mode: str | None = None):  # fmt: skip
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         sc = load(scenario, overrides)
         self._core = Episodes(sc, controlled_groups, neighbours, collision_penalty, dense_reward, dense_weight,
-                              altimeter_range_m)  # fmt: skip
+                              altimeter_range_m, ship_agent)  # fmt: skip
         self.scenario = self._core.scenario
         self.render_mode = render_mode
-        self.possible_agents = list(self._core.agents)
+        self.vehicle_agents = list(self._core.agents)
+        self.possible_agents = self.vehicle_agents + ([SHIP] if ship_agent else [])
         self.agents: list[str] = []
         self._column = {a: i for i, a in enumerate(self.possible_agents)}
         self._obs_space = spaces.Box(self._core.low, self._core.high, dtype=np.float32)
         self._act_spaces = {a: spaces.Box(-np.float32(b), np.float32(b), (2,), np.float32)
-                            for a, b in zip(self.possible_agents, self._core.action_bound, strict=True)}  # fmt: skip
+                            for a, b in zip(self.vehicle_agents, self._core.action_bound, strict=True)}  # fmt: skip
+        if ship_agent:
+            v = self._core.params.vehicles
+            self._ship_obs = spaces.Box(-1.0, 1e9, (self._core.ship_obs_dim,), np.float32)
+            self._act_spaces[SHIP] = spaces.Discrete(v)
         self.state_space = spaces.Box(-np.inf, np.inf, (self._core.state_dim,), np.float32)
         self._seeds = np.random.SeedSequence(self.scenario.seed)
         self._seed = None
@@ -60,7 +69,7 @@ class GliderFleetEnv(ParallelEnv):
     def observation_space(self, agent: str) -> spaces.Box:
         """The agent's observation space (the same object on every call, as the API expects)."""
         self._agent(agent)
-        return self._obs_space
+        return self._ship_obs if agent == SHIP else self._obs_space
 
     def action_space(self, agent: str) -> spaces.Box:
         self._agent(agent)
@@ -95,14 +104,28 @@ class GliderFleetEnv(ParallelEnv):
         self._live[:] = True
         return self._obs_dict(obs[0], self.agents), {a: {} for a in self.agents}
 
+    def _ship_choice(self, actions: dict[str, Any]) -> np.ndarray | None:
+        if SHIP not in self.possible_agents:
+            return None
+        if SHIP not in actions:
+            return np.array([-1])  # no choice: round-robin order
+        a = np.asarray(actions[SHIP])
+        v = self._core.params.vehicles
+        if a.shape != () or not np.issubdtype(a.dtype, np.integer) or not 0 <= int(a) < v:
+            raise ValueError(f"action of ship must be a vehicle index 0..{v - 1}, got {actions[SHIP]!r}")
+        return np.array([int(a)])
+
     def step(self, actions: dict[str, Any]):
         if self._core.state is None:
             raise RuntimeError("call reset() before step()")
         if not self.agents:
             raise RuntimeError("the episode is over (every agent has landed or timed out): call reset()")
-        cmd = np.zeros((len(self.possible_agents), 2))
+        cmd = np.zeros((len(self.vehicle_agents), 2))
+        choice = self._ship_choice(actions)
         for agent, action in actions.items():
             i = self._agent(agent)
+            if agent == SHIP:
+                continue
             a = np.asarray(action, dtype=np.float64)
             if a.shape != (2,):
                 raise ValueError(f"action of {agent} must have shape (2,) (east, north m/s), got {a.shape}")
@@ -110,8 +133,8 @@ class GliderFleetEnv(ParallelEnv):
                 raise ValueError(f"action for {agent}, which has already landed or timed out")
             cmd[i] = a
         cmd = check_actions(cmd, self._core.action_bound, "step")
-        live = list(self.agents)
-        obs, reward, term, trunc, ev = self._core.step(cmd[None])
+        live = [a for a in self.agents if a != SHIP]
+        obs, reward, term, trunc, ev = self._core.step(cmd[None], choice)
         cols = [self._column[a] for a in live]
         obs_d = self._obs_dict(obs[0], live)
         rew = {a: float(reward[0, i]) for a, i in zip(live, cols, strict=True)}
@@ -128,11 +151,29 @@ class GliderFleetEnv(ParallelEnv):
             if terms[a] or truncs[a]:
                 self._live[i] = False
         self.agents = [a for a in live if self._live[self._column[a]]]
+        if SHIP in self.possible_agents and self._live[self._column[SHIP]]:
+            # the ship: a team reward (the vehicles' rewards of the step); done when they all are
+            obs_d[SHIP] = self._ship_obs_now()
+            rew[SHIP] = float(sum(rew.values()))
+            over = not self.agents
+            terms[SHIP] = over and any(terms.values())
+            truncs[SHIP] = over and not terms[SHIP]
+            infos[SHIP] = {}
+            if over:
+                self._live[self._column[SHIP]] = False
+            else:
+                self.agents.append(SHIP)
         return obs_d, rew, terms, truncs, infos
+
+    def _ship_obs_now(self) -> np.ndarray:
+        return np.clip(self._core.ship_observe()[0], -1.0, 1e9).astype(np.float32)
 
     def _obs_dict(self, obs: np.ndarray, agents: list[str]) -> dict[str, np.ndarray]:
         obs32 = obs.astype(np.float32)
-        return {a: obs32[self._column[a]] for a in agents}
+        out = {a: obs32[self._column[a]] for a in agents if a != SHIP}
+        if SHIP in agents:
+            out[SHIP] = self._ship_obs_now()
+        return out
 
     def state(self) -> np.ndarray:
         """The global state (``state_fields``): every vehicle's truth and the ship, for centralised critics."""
@@ -180,7 +221,7 @@ class EnvPolicy:
         from fleet.guidance.policies import resolve_policy
 
         factory = resolve_policy(policy) if isinstance(policy, str) else policy
-        self.agents = list(env.possible_agents)
+        self.agents = list(env.vehicle_agents)
         self.policy = factory(env._core.policy_spec(), 1)
         self.last = np.zeros((1, len(self.agents), env._core.obs_dim))
 
@@ -203,7 +244,8 @@ def parallel_env(scenario: str | Path | Scenario | None = None, overrides: dict[
     scenario's law). Keywords: ``neighbours`` (k nearest neighbours' fixes in
     the observation, default 0), ``collision_penalty`` (per contact, default
     10), ``dense_reward`` and ``dense_weight``, ``altimeter_range_m``,
-    ``render_mode`` (None or ``"rgb_array"``).
+    ``ship_agent`` (add the agent ``"ship"``, which picks whom to interrogate
+    next on a two-way channel), ``render_mode`` (None or ``"rgb_array"``).
     """
     return GliderFleetEnv(scenario, overrides, controlled_groups, **kwargs)
 

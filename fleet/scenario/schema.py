@@ -272,8 +272,9 @@ class NavigationConfig(_Strict):
     @model_validator(mode="after")
     def _check_channel(self) -> NavigationConfig:
         sched = self.effective_scheduler
-        if self.timing == "two_way" and sched not in ("round_robin", "staggered"):
-            raise ValueError(f"two_way timing needs scheduler round_robin or staggered, not {sched!r}")
+        if self.timing == "two_way" and sched not in (*Scheduler.one_at_a_time(), "staggered"):
+            raise ValueError(f"two_way timing needs scheduler round_robin, staggered, stalest or directed, "
+                             f"not {sched!r}")
         if self.timing == "one_way" and sched != "slots":
             raise ValueError(f"one_way timing needs scheduler slots, not {sched!r}")
         if self.slot_s < self.pulse_s:

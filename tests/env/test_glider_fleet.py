@@ -89,13 +89,17 @@ def test_same_seed_same_actions_same_episode_to_the_end():
 
 def test_unseeded_resets_draw_new_episodes_reproducibly():
     e1, e2 = glider_fleet_v0.parallel_env(ROW, SHALLOW), glider_fleet_v0.parallel_env(ROW, SHALLOW)
-    first = [e1.reset()[0]["glider_0"] for _ in range(3)]
-    e1.step({ag: np.zeros(2) for ag in e1.agents})
-    assert [e2.reset()[0]["glider_0"] for _ in range(3)][0].shape == first[0].shape
-    s1 = [e1.reset()[0] for _ in range(2)]
-    s2 = [e2.reset()[0] for _ in range(2)]
-    for x, y in zip(s1, s2, strict=True):
-        assert all(np.array_equal(x[k], y[k]) for k in x)
+
+    def after_200_steps(env):
+        env.reset()
+        for _ in range(200):
+            obs, *_ = env.step({a: np.zeros(2) for a in env.agents})
+        return obs["glider_0"]
+
+    first = [after_200_steps(e1) for _ in range(2)]
+    second = [after_200_steps(e2) for _ in range(2)]
+    assert all(np.array_equal(a, b) for a, b in zip(first, second, strict=True))  # fresh envs repeat
+    assert not np.array_equal(first[0], first[1])  # each unseeded reset is a new episode
 
 
 def test_zero_actions_reproduce_fleet_run_without_steering():
@@ -331,3 +335,86 @@ def test_the_kalman_policy_drives_the_envs_as_it_drives_fleet_evaluate():
     while env.agents:
         obs, rew, term, trunc, infos = env.step(pol(obs))
     assert -rew["glider_0"] < 10.0
+
+
+RR = SCENARIOS / "fleet" / "row_of_8_round_robin.yaml"
+RR_SHALLOW = {"ocean.depth_m": 1000.0, "navigation.max_range_m": 3000.0}
+
+
+def test_ship_agent_conforms_and_is_obeyed():
+    from fleet.env.glider_fleet_v0 import SHIP
+
+    env = glider_fleet_v0.parallel_env(RR, RR_SHALLOW, ship_agent=True)
+    assert env.possible_agents[-1] == SHIP and env.action_space(SHIP).n == 8
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        parallel_api_test(env, num_cycles=1000)
+    # a ship that only ever asks glider 0: nobody else is fixed while glider 0 falls
+    obs, _ = env.reset(seed=1)
+    team = 0.0
+    while env.agents:
+        acts = {a: np.zeros(2) for a in env.agents if a != SHIP}
+        if SHIP in env.agents:
+            acts[SHIP] = 0
+        obs, rew, term, trunc, _ = env.step(acts)
+        team += rew.get(SHIP, 0.0)
+        if SHIP in obs and env.engine_state.vehicles.status[0, 0] == 0:
+            assert env.engine_state.vehicles.fixes[0, 1:].sum() == 0
+    assert term[SHIP] and env.engine_state.vehicles.fixes[0, 0] > 500
+    errors = np.hypot(*(env.engine_state.vehicles.pos_m[0] - env.params.target_m).T)
+    assert team == pytest.approx(-errors.sum(), abs=1e-6)  # the ship's reward is the team's
+    with pytest.raises(ValueError, match="vehicle index"):
+        env.reset(seed=1)
+        env.step({SHIP: 8})
+    with pytest.raises(ValueError, match="two_way"):
+        glider_fleet_v0.parallel_env(ROW, {**SHALLOW, "navigation.timing": "thesis_hold",
+                                           "navigation.scheduler": None}, ship_agent=True)  # fmt: skip
+
+
+def test_stalest_first_shortens_gaps_when_replies_are_lost():
+    """With 12 % of replies lost, re-asking the stalest vehicle halves the longest gap of round robin."""
+    lossy = {"navigation.loss_probability_at_max_range": 0.9, "navigation.max_range_m": 4500.0}
+    rr = simulate(load(RR, lossy), trials=100, seed=3, workers=2).summary
+    st = simulate(load(RR, {**lossy, "navigation.scheduler": "stalest"}), trials=100, seed=3, workers=2).summary
+    assert rr["fixes_lost_fraction"] > 0.1
+    assert st["max_fix_interval_s"] < 0.6 * rr["max_fix_interval_s"]
+    assert st["mean_fix_age_s"] < 0.9 * rr["mean_fix_age_s"]
+
+
+def test_ship_baselines_pick_in_turn_and_the_stalest():
+    from fleet.env.ship import RoundRobinShip, StalestShip
+
+    # per vehicle: age, fixes, depth, falling; then the time
+    obs = np.array([5.0, 3, 10, 1, -1.0, 0, 10, 1, 50.0, 2, 10, 0, 9.0, 4, 10, 1, 100.0])
+    assert StalestShip()(obs) == 1  # never fixed first
+    obs[4] = 2.0
+    assert StalestShip()(obs) == 3  # the oldest of the falling (2 is not falling)
+    rr = RoundRobinShip()
+    assert [rr(obs) for _ in range(4)] == [0, 1, 3, 0]
+
+
+def test_uncontrolled_groups_keep_their_scenario_laws(write):
+    """Group a flies its own kalman law (run by the env's driver); only group b's vehicles are agents."""
+    path = write("""\
+schema_version: 2
+name: two-groups
+seed: 1
+ocean:
+  depth_m: 500.0
+  current: {kind: [white, profile], sigma_m_per_sqrt_s: 0.1, profile: {depths_m: [0.0], east_mps: [0.05],
+            north_mps: [0.0]}}
+navigation: {timing: thesis_hold, bearing_sigma_deg: 0.4}
+deployment: {targets: {layout: line, spacing_m: 50.0}}
+collisions: {enabled: false}
+fleet:
+  a: {count: 2, model: basic, control: {law: kalman}}
+  b: {count: 2, model: basic}
+""")
+    env = glider_fleet_v0.parallel_env(path, controlled_groups=["b"])
+    assert env.possible_agents == ["b_0", "b_1"]
+    env.reset(seed=3)
+    while env.agents:
+        env.step({ag: np.zeros(2) for ag in env.agents})
+    err = np.hypot(*(env.engine_state.vehicles.pos_m[0] - env.params.target_m).T)
+    assert np.all(err[:2] < 8.0)  # group a cancels the 0.05 m/s current itself
+    assert np.all(err[2:] > 15.0)  # group b, uncommanded, drifts 0.05 x 500 = 25 m
