@@ -2,7 +2,10 @@
 
 The glider is the study's basic kinematic glider (fleet's default scenario:
 1 m/s, 4000 m, white drift 0.1 m/sqrt(s), 0.4 deg bearing noise, the
-study's instant fixes), one per trial. Seas:
+study's instant fixes), one per trial, with its lateral speed limited to
+0.5 m/s (the study's Xmax for the extended model, half the dive rate): the
+basic model has no limit of its own, and without one the time-to-go laws
+would end with a one-step jump onto their estimate at tens of m/s. Seas:
 
 * ``study``: the study's white-noise sea alone;
 * ``steady``: plus a steady 0.05 m/s east current at every depth;
@@ -62,6 +65,10 @@ def radial_rms_ci(error_m: np.ndarray) -> tuple[float, float, float]:
     return math.sqrt(m), math.sqrt(max(m - 1.96 * se, 0.0)), math.sqrt(m + 1.96 * se)
 
 
+#: the lateral speed limit of every case (m/s)
+VMAX = {"fleet.glider.max_lateral_speed_mps": 0.5}
+
+
 def run(trials: int, seed: int = 7):
     import pandas as pd
 
@@ -69,7 +76,7 @@ def run(trials: int, seed: int = 7):
     for sea, sea_over in SEAS.items():
         for law, (kind, law_over) in LAWS.items():
             name = law.split(" ")[0]
-            over = {**sea_over, **law_over}
+            over = {**VMAX, **sea_over, **law_over}
             if kind == "law":
                 over["fleet.glider.control.law"] = name
             sc = fleet.load_scenario(default_scenario_path(), overrides=over)
@@ -102,7 +109,8 @@ def plot(df, out: Path) -> None:
     ax.set_xticks(np.arange(len(seas)), seas)
     ax.set_yscale("log")
     ax.set_ylabel("radial RMS landing error (m), 95 % CI")
-    ax.set_title(f"Control laws on four seas (basic glider, 4000 m, {int(df.trials.iloc[0])} trials each)")
+    ax.set_title(f"Control laws on four seas (basic glider, 4000 m, at most 0.5 m/s lateral, "
+                 f"{int(df.trials.iloc[0])} trials each)")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(True, axis="y", which="both", alpha=0.3)
     fig.tight_layout()

@@ -73,7 +73,8 @@ class Scheduler(ModeEnum):
     stalest = (
         3,
         "as round_robin, but each interrogation goes to the falling vehicle whose last fix at the ship is "
-        "oldest (never fixed first; ties to the lowest index)",
+        "oldest (never fixed first; ties to the lowest index); after two unanswered asks in a row a "
+        "vehicle waits its turn by the time of its last ask, so an unreachable one cannot take the channel",
     )
     directed = (
         4,
@@ -87,6 +88,8 @@ class Scheduler(ModeEnum):
         return cls.round_robin.name, cls.stalest.name, cls.directed.name
 
 
+#: Unanswered interrogations in a row after which ``stalest`` stops favouring a vehicle.
+STALEST_RETRIES = 2
 #: Most events one trial may hold inside one step before the step is refused.
 MAX_EVENTS_PER_STEP = 100_000
 
@@ -146,7 +149,7 @@ CH_VEHICLE = record_dtype(
     ("pend_s", "f8"), ("vnext_s", "f8"), ("pend_m", "f8", (2,)), ("pend_valid_s", "f8"),
     ("vnext_slot", "i4"), ("r_count", "i4"), ("r_head", "i4"), ("awaiting", "i1"), ("vnext_kind", "i1"),
     ("lat_sum_s", "f8"), ("slot_next_s", "f8"), ("clock_off_s", "f8"), ("clock_drift", "f8"),
-    ("lost", "i8"), ("garbled", "i8"), ("lat_n", "i8"),
+    ("lost", "i8"), ("garbled", "i8"), ("lat_n", "i8"), ("asked_s", "f8"), ("misses", "i8"),
     lines=True,
 )
 #: A reply (n, v, K): transmit time, arrival at the ship, validity (the
@@ -198,6 +201,7 @@ def initial_channel(cp: ChannelParams, n: int, drop_s: np.ndarray, clock_off: np
     vehicle["slot_next_s"] = first_slot
     vehicle["clock_off_s"], vehicle["clock_drift"] = clock_off, clock_drift
     vehicle["vnext_s"], vehicle["vnext_kind"] = np.inf, -1
+    vehicle["asked_s"] = -np.inf
     return ChannelState(trial, vehicle, np.zeros((n, v, k), REPLY), np.zeros((n, v * k), AIR))
 
 
@@ -357,6 +361,8 @@ def _ship_action(i, te, t, dt, cp, ch, veh, sx, sy):
         k = ch.reply.shape[2]
         for j in range(v):
             cv = ch.vehicle[i, j]
+            if cv.r_count > 0:
+                cv.misses += 1
             while cv.r_count > 0:
                 ch.reply[i, j, cv.r_head].stage = EMPTY
                 cv.r_head = _ring(cv.r_head + 1, k)
@@ -377,6 +383,7 @@ def _ship_action(i, te, t, dt, cp, ch, veh, sx, sy):
     c = cp.c_mps
     if cp.scheduler != Scheduler.staggered:  # one vehicle, then wait for its reply or the timeout
         j = _next_one(cp, tr, veh[i], ch.vehicle[i], v)
+        ch.vehicle[i, j].asked_s = te
         r = _slant(veh[i, j], frac, sx, sy)
         if _push(ch, i, j, te + r / c + cp.turnaround_s, te):
             tr.outstanding = 1
@@ -403,7 +410,11 @@ def _next_one(cp, tr, row, chv, v):
     """The vehicle a one-at-a-time scheduler interrogates (one is falling).
 
     stalest goes by the ship's own knowledge: the validity of the last fix it
-    made of each vehicle (``chv.pend_valid_s``; none yet when ``lat_n`` is 0).
+    made of each vehicle (``chv.pend_valid_s``; none yet when ``lat_n`` is 0),
+    so a vehicle whose reply was lost is asked again at once; after
+    ``STALEST_RETRIES`` unanswered asks in a row it goes by the time of its
+    last ask instead, to the back of the queue (an unreachable vehicle does
+    not take the channel).
     """
     if cp.scheduler == Scheduler.directed:
         c = tr.choice
@@ -414,6 +425,8 @@ def _next_one(cp, tr, row, chv, v):
         for j in range(v):
             if row[j].status == Status.FALLING:
                 key = chv[j].pend_valid_s if chv[j].lat_n > 0 else -math.inf  # never fixed: first
+                if chv[j].misses >= STALEST_RETRIES:
+                    key = chv[j].asked_s
                 if key < oldest:
                     best, oldest = j, key
         return best
@@ -457,6 +470,7 @@ def _transmit(i, j, q, te, frac, cp, ch, veh, vp, sx, sy, g, one_way, sched_t):
         rep.stage = EMPTY
         _remove(ch, i, j)
         ch.vehicle[i, j].lost += 1
+        ch.vehicle[i, j].misses += 1
         return
     # range: the ship's assumed sound speed; one-way adds the clock error (arrival - schedule)
     rx = te + r / c
@@ -555,6 +569,7 @@ def _resolve(i, j, q, te, cp, ch, veh, sx, sy):
             garbled = True
     if garbled:
         cv.garbled += 1
+        cv.misses += 1
     else:
         tr.busy_s += pulse
         cv.pend_m[0] = rep.ex_m
@@ -562,6 +577,7 @@ def _resolve(i, j, q, te, cp, ch, veh, sx, sy):
         cv.pend_valid_s = rep.valid_s
         cv.lat_sum_s += rx - rep.req_s
         cv.lat_n += 1
+        cv.misses = 0
         if cp.downlink:
             cv.awaiting = 1
         else:

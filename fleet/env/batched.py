@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from fleet import constants as C
-from fleet.env.core import Episodes, check_actions, load
+from fleet.env.core import Episodes, check_actions, load, next_seed
 from fleet.scenario import Scenario
 
 
@@ -34,12 +34,15 @@ class BatchedFleetEnv:
         if not 1 <= int(num_envs) <= C.BLOCK_TRIALS:
             raise ValueError(f"num_envs must be 1 to {C.BLOCK_TRIALS} (one engine block), got {num_envs}")
         self.num_envs = int(num_envs)
+        if kwargs.get("ship_agent"):
+            raise ValueError("BatchedFleetEnv has no ship agent: use glider_fleet_v0.parallel_env(ship_agent=True)")
         self._core = Episodes(load(scenario, overrides), controlled_groups, **kwargs)
         self.agents = list(self._core.agents)
         self.obs_dim = self._core.obs_dim
         self.state_dim = self._core.state_dim
         self.observation_fields = self._core.fields
         self.action_bound = self._core.action_bound.astype(np.float32)  # (agents,) m/s per axis
+        self._seeds = np.random.SeedSequence(self._core.scenario.seed)
         self._error = None
 
     @property
@@ -51,9 +54,14 @@ class BatchedFleetEnv:
         """True when every agent of every episode has landed or timed out."""
         return self._error is not None and not self._alive.any()
 
-    def reset(self, seed: int = 0) -> np.ndarray:
-        if int(seed) < 0:
+    def reset(self, seed: int | None = None) -> np.ndarray:
+        """Start ``num_envs`` episodes; ``seed`` None draws the next seed (from the last seed given, or the scenario's)."""
+        if seed is None:
+            seed = next_seed(self._seeds)
+        elif int(seed) < 0:
             raise ValueError(f"seed must be at least 0, got {seed}")
+        else:
+            self._seeds = np.random.SeedSequence(int(seed))
         obs = self._core.reset(self.num_envs, int(seed))
         self._alive = np.ones((self.num_envs, self.num_agents), dtype=bool)
         self._error = np.full((self.num_envs, self.num_agents), np.nan)

@@ -36,8 +36,10 @@ from fleet.vehicles.kinematic import Model
 
 #: per vehicle in the ship agent's observation, then the time (s): the age of
 #: the ship's last fix of it (-1 before the first), the ship's fixes of it, its
-#: depth (its transponder reports it, or the fix does), and whether it is falling
-SHIP_FIELDS = ("fix_age_s", "fixes", "depth_m", "falling")
+#: depth (its transponder reports it, or the fix does), whether it is falling,
+#: its unanswered interrogations in a row, and the time since the ship last
+#: asked it (-1 before the first)
+SHIP_FIELDS = ("fix_age_s", "fixes", "depth_m", "falling", "misses", "asked_age_s")
 #: per vehicle in the global state (``state()``), then the ship's position (east, north)
 STATE_FIELDS = ("true_offset_east_m", "true_offset_north_m", "depth_m", "velocity_east_mps", "velocity_north_mps",
                 "dive_rate_mps", "fix_age_s", "status")  # fmt: skip
@@ -179,6 +181,8 @@ class Episodes:
         per[..., 1] = ch["lat_n"]
         per[..., 2] = veh.depth_m
         per[..., 3] = veh.status == FALLING
+        per[..., 4] = ch["misses"]
+        per[..., 5] = np.where(np.isfinite(ch["asked_s"]), t - ch["asked_s"], -1.0)
         return np.concatenate([per.reshape(n, -1), np.full((n, 1), t)], axis=1)
 
     def step(self, actions: np.ndarray, ship_choice: np.ndarray | None = None):
@@ -256,6 +260,11 @@ class Episodes:
         per[..., 6] = np.where(np.isnan(veh.fix_valid_s), -1.0, t - veh.fix_valid_s)
         per[..., 7] = veh.status
         return np.concatenate([per.reshape(n, -1), self.state.ship.pos_m], axis=1).astype(np.float32)
+
+
+def next_seed(seeds: np.random.SeedSequence) -> int:
+    """The next episode seed drawn from ``seeds`` (advanced by one child)."""
+    return int(seeds.spawn(1)[0].generate_state(1)[0])
 
 
 def check_actions(actions: np.ndarray, bound: np.ndarray, where: str) -> np.ndarray:

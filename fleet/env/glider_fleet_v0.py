@@ -23,7 +23,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
-from fleet.env.core import STATE_FIELDS, Episodes, check_actions, load
+from fleet.env.core import STATE_FIELDS, Episodes, check_actions, load, next_seed
 from fleet.guidance.observation import ALTIMETER_RANGE_M
 from fleet.scenario import Scenario
 
@@ -93,11 +93,17 @@ class GliderFleetEnv(ParallelEnv):
 
     # episode --------------------------------------------------------------
     def reset(self, seed: int | None = None, options: dict | None = None):
-        """Start an episode: ``seed`` fixes it (the same seed, the same episode); None draws the next seed."""
+        """Start an episode: ``seed`` fixes it (the same seed, the same episode); None draws the next seed.
+
+        The unseeded seeds come from a sequence seeded by the last seeded
+        reset (or, before one, by the scenario's seed).
+        """
         if seed is None:
-            seed = int(self._seeds.spawn(1)[0].generate_state(1)[0])
+            seed = next_seed(self._seeds)
         elif int(seed) < 0:
             raise ValueError(f"seed must be at least 0, got {seed}")
+        else:  # a seeded reset also reseeds the unseeded resets that follow (the Gymnasium convention)
+            self._seeds = np.random.SeedSequence(int(seed))
         self._seed = int(seed)
         obs = self._core.reset(1, self._seed)
         self.agents = list(self.possible_agents)

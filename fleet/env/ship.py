@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fleet.acoustics.channel import STALEST_RETRIES
 from fleet.env.core import SHIP_FIELDS
 
 _K = len(SHIP_FIELDS)
@@ -36,10 +37,18 @@ class RoundRobinShip:
 
 
 class StalestShip:
-    """Interrogate the falling vehicle whose fix is oldest (never fixed first)."""
+    """Interrogate the falling vehicle whose fix is oldest (never fixed first), as the ``stalest`` scheduler.
+
+    After ``retries`` unanswered asks in a row a vehicle ranks by the time
+    since its last ask instead, so an unreachable one cannot take the channel.
+    """
+
+    def __init__(self, retries: int = STALEST_RETRIES):
+        self.retries = retries
 
     def __call__(self, obs: np.ndarray) -> int:
         t = _table(obs)
         age = np.where(t[:, 0] < 0, np.inf, t[:, 0])
+        age = np.where(t[:, 4] >= self.retries, t[:, 5], age)
         age = np.where(t[:, 3] > 0, age, -np.inf)
         return int(np.argmax(age))

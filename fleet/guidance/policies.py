@@ -30,6 +30,7 @@ The built-in laws (docs/controllers.md):
 from __future__ import annotations
 
 import importlib
+import math
 from collections.abc import Callable
 from typing import Protocol
 
@@ -95,15 +96,16 @@ class Filtered(ProportionalAngle):
     """Eq. 3.14: the study's law on the low-pass filtered angle (the group's filter_tau_s, else the study's 26.6 s)."""
 
     def __init__(self, spec: PolicySpec, trials: int, gain: float | None = None, filter_tau_s: float | None = None):
-        if filter_tau_s is None and not any(c.filter_tau_s for c in spec.controls):
-            filter_tau_s = THESIS_FILTER_TAU_S
         super().__init__(spec, trials, gain, filter_tau_s)
+        if filter_tau_s is None:  # each group's own filter, or the study's where it sets none
+            tau = np.array([c.filter_tau_s or THESIS_FILTER_TAU_S for c in spec.controls])
+            self.kf = spec.dt_s / (tau + spec.dt_s)
 
 
 class _Tracker:
     """Shared bookkeeping: the clock, the commanded displacement since each step, time to go."""
 
-    HISTORY = 128  # steps of commanded displacement kept to carry a delayed fix forward
+    HISTORY_S = 300.0  # commanded displacement kept to carry a delayed fix forward (s)
 
     def __init__(self, spec: PolicySpec, trials: int, min_time_to_go_s: float | None = None):
         v = spec.vehicles
@@ -116,8 +118,9 @@ class _Tracker:
         self.cmd = np.zeros((trials, v, 2))  # the last command (already saturated: what the vehicle flew)
         self.fixes = np.zeros((trials, v))
         self.since = np.full((trials, v), -np.inf)  # time since drop at the last call
-        # ring of the cumulative commanded displacement at the last HISTORY calls, and their times
+        # ring of the cumulative commanded displacement at the last HISTORY calls (one per step)
         self.moved = np.zeros((trials, v, 2))
+        self.HISTORY = max(int(math.ceil(self.HISTORY_S / spec.dt_s)) + 1, 2)
         self.ring = np.zeros((self.HISTORY, trials, v, 2))
         self.calls = 0
 
@@ -141,7 +144,8 @@ class _Tracker:
 
         Calls come one step apart: the displacement at ``now - lag`` lies
         between the entries ``b`` and ``b - 1`` calls back, b = ceil(lag / dt);
-        lags beyond the kept history are clamped to its oldest entry.
+        lags beyond the kept history are clamped to its oldest entry (callers
+        skip such fixes: :meth:`within_history`).
         """
         kept = min(self.calls, self.HISTORY) - 1
         steps = np.clip(lag_s / self.dt, 0.0, kept)
@@ -153,6 +157,10 @@ class _Tracker:
         a = np.take_along_axis(self.ring, older, axis=0)[0]
         b = np.take_along_axis(self.ring, newer, axis=0)[0]
         return self.moved - (a + (b - a) * frac[..., None])
+
+    def within_history(self, lag_s: np.ndarray) -> np.ndarray:
+        """Whether a fix this old can be carried forward (its lag lies inside the kept history)."""
+        return lag_s <= (self.HISTORY - 1) * self.dt
 
     def time_to_go(self, obs: np.ndarray) -> np.ndarray:
         """(n, v) estimated time to touchdown (s), at least the floor: altimeter, else the nominal depth."""
@@ -240,7 +248,8 @@ class Kalman(_Tracker):
         self.pxx = np.broadcast_to((sigma_x0**2)[:, None], shape).copy()
         self.pxu = np.zeros(shape)
         self.puu = np.broadcast_to((self.ou2 + prior_u**2)[:, None], shape).copy()
-        self.rejected = np.zeros((trials, v), dtype=np.int64)
+        self.rejected = np.zeros((trials, v), dtype=np.int64)  # fixes failing the outlier gate
+        self.stale = np.zeros((trials, v), dtype=np.int64)  # fixes older than the history (not used)
 
     def _predict(self, h: np.ndarray) -> None:
         h2 = h[..., None]
@@ -274,8 +283,10 @@ class Kalman(_Tracker):
         hp_u = self.pxu - lag * self.puu
         s = hp_x - lag * hp_u + r
         innov = z - pred
-        ok = new & (np.sum(innov * innov / s, axis=-1) <= 2.0 * self.gate2)
-        self.rejected += new & ~ok
+        fresh = new & self.within_history(age)
+        self.stale += new & ~fresh
+        ok = fresh & (np.sum(innov * innov / s, axis=-1) <= 2.0 * self.gate2)
+        self.rejected += fresh & ~ok
         m = ok[..., None]
         kx, ku = hp_x / s, hp_u / s
         self.x = np.where(m, self.x + kx * innov, self.x)

@@ -198,9 +198,36 @@ def test_bad_actions_raise_and_leave_the_state_unchanged(action, match):
         env.step({**zero, "glider_1": action})
     with pytest.raises(ValueError, match="unknown agent"):
         env.step({"nobody": np.zeros(2)})
-    a = env.step(zero)
-    b = ref.step(zero)
-    assert all(np.array_equal(a[0][k], b[0][k]) for k in a[0])
+    assert env.engine_state.step == ref.engine_state.step
+    assert env.engine_state.kernel.vehicles.tobytes() == ref.engine_state.kernel.vehicles.tobytes()
+    for _ in range(30):
+        a = env.step(zero)
+        b = ref.step(zero)
+    assert all(np.array_equal(a[0][k], b[0][k]) for k in a[0]) and a[1] == b[1]
+    assert env.engine_state.kernel.vehicles.tobytes() == ref.engine_state.kernel.vehicles.tobytes()
+
+
+def test_an_action_for_a_landed_agent_is_an_error():
+    env = glider_fleet_v0.parallel_env(ROW, SHALLOW)
+    env.reset(seed=5)
+    while "glider_0" in env.agents:
+        env.step({a: np.zeros(2) for a in env.agents})
+    with pytest.raises(ValueError, match="already landed"):
+        env.step({a: np.zeros(2) for a in [*env.agents, "glider_0"]})
+
+
+def test_seeded_reset_reseeds_the_unseeded_ones():
+    env = glider_fleet_v0.parallel_env(ROW, SHALLOW)
+
+    def next_unseeded(seed):
+        env.reset(seed=seed)
+        env.reset()
+        for _ in range(150):
+            obs, *_ = env.step({a: np.zeros(2) for a in env.agents})
+        return obs["glider_0"]
+
+    assert np.array_equal(next_unseeded(1), next_unseeded(1))
+    assert not np.array_equal(next_unseeded(1), next_unseeded(2))
 
 
 def test_step_before_reset_and_unknown_render_mode_are_errors():
@@ -313,28 +340,29 @@ def test_batched_env_matches_fleet_run_and_checks_its_input():
 
 
 def test_the_kalman_policy_drives_the_envs_as_it_drives_fleet_evaluate():
-    """The same policy object works on the env's float32 observations: a steady current is cancelled there too."""
+    """The same policy on the env's float32 observations lands where fleet evaluate's lands (same seed, same limit)."""
+    from fleet.api import evaluate
     from fleet.env.glider_fleet_v0 import EnvPolicy
 
     ov = {"ocean.depth_m": 1000.0, "ocean.current.kind": ["white", "profile"], "ocean.current.profile.depths_m": [0.0],
-          "ocean.current.profile.east_mps": [0.05], "ocean.current.profile.north_mps": [0.0]}  # fmt: skip
+          "ocean.current.profile.east_mps": [0.05], "ocean.current.profile.north_mps": [0.0],
+          "fleet.glider.max_lateral_speed_mps": 0.5}  # fmt: skip
     b = BatchedFleetEnv(None, 64, ov)
     obs = b.reset(seed=1)
     policy = b.policy("kalman")
     while not b.done:
         obs, rew, term, trunc, infos = b.step(policy.act(obs))
-    kalman = float(np.sqrt(np.mean(infos["landing_error_m"] ** 2)))
-    b.reset(seed=1)
-    while not b.done:
-        *_, infos = b.step(np.zeros((64, 1, 2)))
-    drift = float(np.sqrt(np.mean(infos["landing_error_m"] ** 2)))  # 0.05 m/s x 1000 s = 50 m
-    assert kalman < 0.1 * drift
+    in_env = infos["landing_error_m"][:, 0]
+    ref = evaluate("kalman", load(None, ov), trials=64, seed=1).landings.sort_values("trial").error_m.to_numpy()
+    assert np.allclose(in_env, ref, atol=1e-3, rtol=0)  # float32 observations: not bit for bit
+    assert np.sqrt(np.mean(ref**2)) < 0.1 * 0.05 * 1000  # against 50 m of drift
     env = glider_fleet_v0.parallel_env(None, ov)
-    obs, _ = env.reset(seed=2)
+    obs, _ = env.reset(seed=1)
     pol = EnvPolicy("kalman", env)
     while env.agents:
         obs, rew, term, trunc, infos = env.step(pol(obs))
-    assert -rew["glider_0"] < 10.0
+    one = evaluate("kalman", load(None, ov), trials=1, seed=1).landings.error_m.iloc[0]  # the episode's own block
+    assert infos["glider_0"]["landing"]["error_m"] == pytest.approx(one, abs=1e-3)
 
 
 RR = SCENARIOS / "fleet" / "row_of_8_round_robin.yaml"
@@ -371,24 +399,31 @@ def test_ship_agent_conforms_and_is_obeyed():
                                            "navigation.scheduler": None}, ship_agent=True)  # fmt: skip
 
 
-def test_stalest_first_shortens_gaps_when_replies_are_lost():
-    """With 12 % of replies lost, re-asking the stalest vehicle halves the longest gap of round robin."""
+def test_stalest_first_never_starves_the_fleet_for_an_unreachable_vehicle():
+    """A vehicle outside the cone is never fixed; stalest-first must still serve the others as round robin does."""
+    cone = {"ocean.depth_m": 1000.0, "ship.mode": "station", "navigation.cone_half_angle_deg": 35.0}
+    fixes = {}
+    for sched in ("round_robin", "stalest"):
+        res = simulate(load(RR, {**cone, "navigation.scheduler": sched}), trials=20, seed=1)
+        fixes[sched] = res.landings.groupby("vehicle").fixes.mean().to_numpy()
+    assert fixes["round_robin"][-1] < 1  # the far one is (nearly) never fixed
+    assert np.all(fixes["stalest"][:-1] > 0.8 * fixes["round_robin"][:-1])
     lossy = {"navigation.loss_probability_at_max_range": 0.9, "navigation.max_range_m": 4500.0}
     rr = simulate(load(RR, lossy), trials=100, seed=3, workers=2).summary
     st = simulate(load(RR, {**lossy, "navigation.scheduler": "stalest"}), trials=100, seed=3, workers=2).summary
     assert rr["fixes_lost_fraction"] > 0.1
-    assert st["max_fix_interval_s"] < 0.6 * rr["max_fix_interval_s"]
-    assert st["mean_fix_age_s"] < 0.9 * rr["mean_fix_age_s"]
+    assert st["max_fix_interval_s"] <= rr["max_fix_interval_s"]
+    assert st["mean_fix_age_s"] <= rr["mean_fix_age_s"]
 
 
 def test_ship_baselines_pick_in_turn_and_the_stalest():
     from fleet.env.ship import RoundRobinShip, StalestShip
 
-    # per vehicle: age, fixes, depth, falling; then the time
-    obs = np.array([5.0, 3, 10, 1, -1.0, 0, 10, 1, 50.0, 2, 10, 0, 9.0, 4, 10, 1, 100.0])
+    # per vehicle: fix age, fixes, depth, falling, misses, time since asked; then the time
+    obs = np.array([5.0, 3, 10, 1, 0, 5, -1.0, 0, 10, 1, 0, -1, 50.0, 2, 10, 0, 0, 50, 9.0, 4, 10, 1, 0, 9, 100.0])
     assert StalestShip()(obs) == 1  # never fixed first
-    obs[4] = 2.0
-    assert StalestShip()(obs) == 3  # the oldest of the falling (2 is not falling)
+    obs[6 + 4], obs[6 + 5] = 2, 1.0  # ... until it has missed twice: then by the time since asked (1 s)
+    assert StalestShip()(obs) == 3  # the oldest fix of the falling (2 is not falling)
     rr = RoundRobinShip()
     assert [rr(obs) for _ in range(4)] == [0, 1, 3, 0]
 

@@ -20,6 +20,9 @@ from tests.conftest import SCENARIOS
 
 STEADY = {"ocean.current.kind": ["white", "profile"], "ocean.current.profile.depths_m": [0.0],
           "ocean.current.profile.east_mps": [0.05], "ocean.current.profile.north_mps": [0.0]}  # fmt: skip
+#: every law limited to 0.5 m/s lateral (the study's Xmax), as in analysis/controllers.py: the basic
+#: model has none, and the time-to-go laws would otherwise end with a one-step jump at tens of m/s
+VMAX = {"fleet.glider.max_lateral_speed_mps": 0.5}
 
 
 def _rms_ci(res) -> tuple[float, float, float]:
@@ -34,11 +37,12 @@ def test_study_law_in_a_steady_current_leaves_u_T_over_K_plus_1():
     res = simulate(load(default_scenario_path(), STEADY), trials=200, seed=3, workers=2)
     s = res.summary
     half = 1.96 * s["sigma_x_m"] / math.sqrt(200)
+    # the formula is for continuous, instant fixes: 0.5 m allows for the 1 s step and the sample-and-hold lag
     assert abs(s["mean_error_x_m"] - 100.0) < half + 0.5
 
 
 def test_kalman_beats_the_study_law_fivefold_in_a_steady_current():
-    sc = load(default_scenario_path(), STEADY)
+    sc = load(default_scenario_path(), {**STEADY, **VMAX})
     study = _rms_ci(simulate(sc, trials=200, seed=3, workers=2))
     kalman = _rms_ci(evaluate("kalman", sc, trials=200, seed=3, workers=2))
     assert kalman[2] <= study[1] / 5  # upper 95 % bound against a fifth of the lower one
@@ -46,17 +50,20 @@ def test_kalman_beats_the_study_law_fivefold_in_a_steady_current():
 
 
 def test_kalman_is_no_worse_than_the_study_law_on_the_study_sea():
-    sc = load(default_scenario_path(), None)  # white noise 0.1 m/sqrt(s), 0.4 deg bearing noise, K = 1
+    sc = load(default_scenario_path(), VMAX)  # white noise 0.1 m/sqrt(s), 0.4 deg bearing noise, K = 1
     study = simulate(sc, trials=400, seed=5, workers=2).summary
     kalman = evaluate("kalman", sc, trials=400, seed=5, workers=2).summary
     # upper 95 % bound of the Kalman law's sigma_E within 10 % of the study law's lower bound
     assert kalman["sigma_e_ci95_m"][1] <= 1.10 * study["sigma_e_ci95_m"][0]
 
 
-def test_kalman_corrects_for_fix_latency():
-    """Fixes that arrive 5 s after their time of validity, noise-free: the filter finds offset and current exactly.
+@pytest.mark.parametrize("lag", [5.0, 5.4])
+def test_kalman_corrects_for_fix_latency(lag):
+    """Fixes that arrive ``lag`` s after their time of validity, noise-free: the filter finds offset and current.
 
-    Without the latency correction, the offset estimate would be off by the distance flown in 5 s.
+    A fix valid between two steps (5.4 s) exercises the interpolation of the
+    vehicle's own displacement; without the latency correction the offset
+    estimate would be off by the distance flown during the lag (0.35 m or more).
     """
     params = engine.build_params(load(SCENARIOS / "fleet" / "row_of_8_round_robin.yaml", {"fleet.glider.count": 1}))
     spec = PolicySpec.from_params(params)
@@ -64,28 +71,35 @@ def test_kalman_corrects_for_fix_latency():
                          "gps_sigma_m": 0.0, "process_sigma_m_per_sqrt_s": np.array([1e-6])})  # fmt: skip
     pol = Kalman(spec, 1, current_prior_sigma_mps=0.2)
     u = np.array([0.07, -0.03])  # the true current
-    dt, lag = spec.dt_s, 5.0
+    dt = spec.dt_s
     x = np.array(spec.release_m[0] - spec.target_m[0], dtype=float)
-    history = {0.0: x.copy()}
+    xs, cmds = [x.copy()], []  # x at each step's start, and the command flown over the step
+
+    def truth(t):
+        k = int(math.floor(t / dt))
+        return xs[k] + (cmds[k] + u) * (t - k * dt)
+
     fixes, valid = 0, None
     obs = np.zeros((1, 1, OBS_DIM))
     for k in range(1, 600):
         t = k * dt
-        if k % 9 == 0 and t - lag in history:  # a fix valid 5 s ago arrives now
+        if k % 9 == 0 and t - lag > 0:  # a fix valid `lag` s ago arrives now
             fixes, valid = fixes + 1, t - lag
-            obs[0, 0, 0:2] = history[valid]
+            obs[0, 0, 0:2] = truth(valid)
         obs[0, 0, 2] = (t - valid) if valid is not None else t
         obs[0, 0, 3] = fixes
         obs[0, 0, 4] = t * 1.0
         obs[0, 0, 5] = -1.0
         obs[0, 0, 6] = 1.0
         obs[0, 0, 7] = t
+        if k == 1:
+            cmds.append(np.zeros(2))  # the first step flew no command (the policy's first call is at its end)
         cmd = pol.act(obs)[0, 0]
-        x = x + (cmd + u) * dt
-        history[t + dt] = x.copy()
+        cmds.append(cmd.copy())
+        x = x + (cmds[k - 1] + u) * dt if k > 1 else x + u * dt
+        xs.append(x.copy())
     assert np.allclose(pol.u[0, 0], u, atol=1e-4)
-    # the distance flown during one latency is 0.35 m or more: a filter ignoring the latency misses by that
-    assert np.allclose(pol.x[0, 0], history[599 * dt], atol=1e-2)
+    assert np.allclose(pol.x[0, 0], xs[599], atol=1e-2)
 
 
 def test_proportional_policy_equals_the_built_in_law_on_the_channel():
