@@ -23,7 +23,7 @@ uses the same seed: the same seas, fixes and drift (common random numbers).
 
     python analysis/controllers.py [--trials N] [--out analysis/figures/controllers.png] [--replot]
 
-It took 1 min 43 s for 2,000 trials per case on the 2-core machine it was written on.
+It took 52 s for 2,000 trials per case on the 2-core machine it was written on.
 """
 
 from __future__ import annotations

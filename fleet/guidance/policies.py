@@ -36,6 +36,7 @@ from typing import Protocol
 
 import numpy as np
 
+from fleet._jit import compiled
 from fleet.constants import THESIS_FILTER_TAU_S
 from fleet.guidance.control import filter_tau
 from fleet.guidance.observation import PolicySpec
@@ -251,61 +252,124 @@ class Kalman(_Tracker):
         self.rejected = np.zeros((trials, v), dtype=np.int64)  # fixes failing the outlier gate
         self.stale = np.zeros((trials, v), dtype=np.int64)  # fixes older than the history (not used)
 
-    def _predict(self, h: np.ndarray) -> None:
-        h2 = h[..., None]
-        a = np.exp(-h2 / self.tau_u[:, None])
-        self.x += (self.cmd + self.u) * h2
-        self.u *= a
-        # P = F P F' + Q with F = [[1, h], [0, a]]
-        pxx = self.pxx + 2 * h2 * self.pxu + h2 * h2 * self.puu + self.q_x[:, None] * h2
-        pxu = a * (self.pxu + h2 * self.puu)
-        puu = a * a * self.puu + self.ou2 * (1 - a * a) + self.walk2[:, None] * h2
-        self.pxx, self.pxu, self.puu = pxx, pxu, puu
-
-    def _measurement_var(self, z: np.ndarray, depth_v: np.ndarray) -> np.ndarray:
-        s = self.spec
-        d = np.maximum(depth_v, 1.0)[..., None]
-        horiz = z + (s.target_m - s.ship_at_drop_m)[None]  # from the ship, per axis
-        slant = np.sqrt(d * d + np.sum(horiz * horiz, axis=-1, keepdims=True))
-        bearing = s.bearing_sigma_rad * (d * d + horiz * horiz) / d
-        rng = (s.range_sigma_m + s.range_sigma_fraction * slant) * np.abs(horiz) / slant
-        return bearing**2 + rng**2 + s.gps_sigma_m**2
-
-    def _update(self, new: np.ndarray, obs: np.ndarray, since: np.ndarray) -> None:
-        age = obs[..., _AGE].astype(float)
-        z = obs[..., _OFF].astype(float)
-        depth_v = obs[..., _DEPTH].astype(float) - obs[..., _DIVE].astype(float) * age
-        r = self._measurement_var(z, depth_v)
-        lag = age[..., None]
-        pred = self.x - self.moved_since(age) - self.u * lag
-        # H = [1, -lag]
-        hp_x = self.pxx - lag * self.pxu
-        hp_u = self.pxu - lag * self.puu
-        s = hp_x - lag * hp_u + r
-        innov = z - pred
-        fresh = new & self.within_history(age)
-        self.stale += new & ~fresh
-        ok = fresh & (np.sum(innov * innov / s, axis=-1) <= 2.0 * self.gate2)
-        self.rejected += fresh & ~ok
-        m = ok[..., None]
-        kx, ku = hp_x / s, hp_u / s
-        self.x = np.where(m, self.x + kx * innov, self.x)
-        self.u = np.where(m, self.u + ku * innov, self.u)
-        pxx = self.pxx - kx * hp_x
-        pxu = self.pxu - kx * hp_u
-        puu = self.puu - ku * hp_u
-        self.pxx = np.where(m, pxx, self.pxx)
-        self.pxu = np.where(m, pxu, self.pxu)
-        self.puu = np.where(m, puu, self.puu)
-
     def act(self, obs: np.ndarray) -> np.ndarray:
-        h, since, new = self.advance(obs)
-        falling = since >= 0
-        self._predict(h)
-        if new.any():
-            self._update(new, obs, since)
-        tgo = self.time_to_go(obs)[..., None]
-        return self.finish(-self.x / tgo - self.u, falling)
+        n, v = self.cmd.shape[:2]
+        slot = self.calls % self.HISTORY
+        self.calls += 1
+        out = np.empty((n, v, 2))
+        s = self.spec
+        _kalman_act(np.ascontiguousarray(obs, dtype=np.float64), self.x, self.u, self.pxx, self.pxu, self.puu,
+                    self.cmd, self.moved, self.ring, slot, self.calls, self.since, self.fixes, self.rejected,
+                    self.stale, self.q_x, self.tau_u, self.walk2, self.ou2, self.gate2, self.vmax, self.min_tgo,
+                    s.nominal_dive_mps, s.target_m - s.ship_at_drop_m, self.dt, self.depth, s.bearing_sigma_rad,
+                    s.range_sigma_m, s.range_sigma_fraction, s.gps_sigma_m, out)  # fmt: skip
+        return out
+
+
+@compiled(nogil=True)
+def _kalman_act(obs, x, u, pxx, pxu, puu, cmd, moved, ring, slot, calls, prev_since, prev_fixes, rejected, stale,
+                q_x, tau_u, walk2, ou2, gate2, vmax, min_tgo, nominal, from_ship, dt, depth_m, bearing, r0, rf, gps,
+                out):  # fmt: skip
+    """One step of :class:`Kalman` for every vehicle (in place): account for the step, predict, update, command.
+
+    The same bookkeeping as :meth:`_Tracker.advance` and
+    :meth:`_Tracker.moved_since`, per vehicle, in compiled code.
+    """
+    n, v = obs.shape[0], obs.shape[1]
+    hist = ring.shape[0]
+    kept = min(calls, hist) - 1
+    last = calls - 1
+    for i in range(n):
+        for j in range(v):
+            o = obs[i, j]
+            since = o[_SINCE]
+            # the step just flown, at the last command
+            h = 0.0
+            if since > 0.0:
+                h = min(max(since - max(prev_since[i, j], 0.0), 0.0), since)
+            prev_since[i, j] = since
+            for a in range(2):
+                moved[i, j, a] += cmd[i, j, a] * h
+                ring[slot, i, j, a] = moved[i, j, a]
+            new = o[_FIXES] > prev_fixes[i, j]
+            prev_fixes[i, j] = o[_FIXES]
+            # predict: x' = x + (c + u) h, u' = a u; P = F P F' + Q with F = [[1, h], [0, a]]
+            aa = math.exp(-h / tau_u[j])
+            for a in range(2):
+                x[i, j, a] += (cmd[i, j, a] + u[i, j, a]) * h
+                u[i, j, a] *= aa
+                p_xx, p_xu, p_uu = pxx[i, j, a], pxu[i, j, a], puu[i, j, a]
+                pxx[i, j, a] = p_xx + 2.0 * h * p_xu + h * h * p_uu + q_x[j] * h
+                pxu[i, j, a] = aa * (p_xu + h * p_uu)
+                puu[i, j, a] = aa * aa * p_uu + ou2 * (1.0 - aa * aa) + walk2[j] * h
+            if new:
+                _kalman_update(i, j, o, x, u, pxx, pxu, puu, moved, ring, kept, last, hist, rejected, stale, gate2,
+                               from_ship, dt, bearing, r0, rf, gps)  # fmt: skip
+            # command: cancel the current, close the offset over the time to go; saturate
+            dive = o[_DIVE]
+            zdot = max(dive, 0.05 * nominal[j]) if dive > 0.0 else nominal[j]
+            alt = o[_ALT]
+            remaining = alt if alt >= 0.0 else max(depth_m - o[_DEPTH], 0.0)
+            tgo = max(remaining / zdot, min_tgo[j])
+            cx, cy = 0.0, 0.0
+            if since >= 0.0:
+                cx = -x[i, j, 0] / tgo - u[i, j, 0]
+                cy = -x[i, j, 1] / tgo - u[i, j, 1]
+                speed = math.sqrt(cx * cx + cy * cy)
+                if speed > vmax[j]:
+                    cx *= vmax[j] / speed
+                    cy *= vmax[j] / speed
+            cmd[i, j, 0] = out[i, j, 0] = cx
+            cmd[i, j, 1] = out[i, j, 1] = cy
+
+
+@compiled
+def _kalman_update(i, j, o, x, u, pxx, pxu, puu, moved, ring, kept, last, hist, rejected, stale, gate2, from_ship,
+                   dt, bearing, r0, rf, gps):  # fmt: skip
+    """The delayed fix of vehicle (i, j): H = [1, -lag], latency carried by the vehicle's own displacement."""
+    lag = o[_AGE]
+    if lag > (hist - 1) * dt:  # older than the kept displacement: cannot be carried forward
+        stale[i, j] += 1
+        return
+    steps = min(max(lag / dt, 0.0), kept)
+    back = int(math.ceil(steps - 1e-9))
+    frac = back - steps
+    older = (last - back) % hist
+    newer = (last - max(back - 1, 0)) % hist
+    d = max(o[_DEPTH] - o[_DIVE] * lag, 1.0)
+    hx, hy = o[0] + from_ship[j, 0], o[1] + from_ship[j, 1]  # from the ship's planned position
+    slant = math.sqrt(d * d + hx * hx + hy * hy)
+    ix, sx, hpx0, hpu0 = _axis_innovation(i, j, 0, o, hx, d, slant, x, u, pxx, pxu, puu, moved, ring, older, newer,
+                                          frac, lag, bearing, r0, rf, gps)  # fmt: skip
+    iy, sy, hpx1, hpu1 = _axis_innovation(i, j, 1, o, hy, d, slant, x, u, pxx, pxu, puu, moved, ring, older, newer,
+                                          frac, lag, bearing, r0, rf, gps)  # fmt: skip
+    if ix * ix / sx + iy * iy / sy > 2.0 * gate2[j]:  # an outlier
+        rejected[i, j] += 1
+        return
+    _axis_update(i, j, 0, ix, sx, hpx0, hpu0, x, u, pxx, pxu, puu)
+    _axis_update(i, j, 1, iy, sy, hpx1, hpu1, x, u, pxx, pxu, puu)
+
+
+@compiled
+def _axis_innovation(i, j, a, o, ha, d, slant, x, u, pxx, pxu, puu, moved, ring, older, newer, frac, lag, bearing,
+                     r0, rf, gps):  # fmt: skip
+    """(innovation, its variance, (H P)_x, (H P)_u) of one axis: the USBL variance at the fix's depth."""
+    r = (bearing * (d * d + ha * ha) / d) ** 2 + ((r0 + rf * slant) * abs(ha) / slant) ** 2 + gps * gps
+    past = ring[older, i, j, a] + (ring[newer, i, j, a] - ring[older, i, j, a]) * frac
+    pred = x[i, j, a] - (moved[i, j, a] - past) - u[i, j, a] * lag
+    hp_x = pxx[i, j, a] - lag * pxu[i, j, a]
+    hp_u = pxu[i, j, a] - lag * puu[i, j, a]
+    return o[a] - pred, hp_x - lag * hp_u + r, hp_x, hp_u
+
+
+@compiled
+def _axis_update(i, j, a, innov, s, hp_x, hp_u, x, u, pxx, pxu, puu):
+    kx, ku = hp_x / s, hp_u / s
+    x[i, j, a] += kx * innov
+    u[i, j, a] += ku * innov
+    pxx[i, j, a] -= kx * hp_x
+    pxu[i, j, a] -= kx * hp_u
+    puu[i, j, a] -= ku * hp_u
 
 
 class Zero:
