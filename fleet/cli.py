@@ -176,6 +176,12 @@ def evaluate(
     except ValueError as err:
         _fail(InputError("POLICY", None, "policy", str(err)))
     chosen = [g.strip() for g in groups.split(",") if g.strip()] if groups else None
+    try:
+        from fleet.env.core import controlled
+
+        controlled(sc, chosen)
+    except ValueError as err:
+        _fail(InputError("--groups", None, "groups", str(err).removeprefix("controlled_groups: ")))
     workers = workers or os.cpu_count() or 1
     start = time.perf_counter()
     try:

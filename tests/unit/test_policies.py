@@ -149,6 +149,8 @@ def test_fleet_evaluate_writes_run_outputs(tmp_path):
     assert (out / "landings.parquet").is_file()
     bad = CliRunner().invoke(app, ["evaluate", "bogus", "-q"])
     assert bad.exit_code == 2 and "unknown policy 'bogus'" in bad.output and "Traceback" not in bad.output
+    bad = CliRunner().invoke(app, ["evaluate", "kalman", "--groups", "nope", "-q"])
+    assert bad.exit_code == 2 and bad.output.startswith("--groups: groups: no group 'nope'")
 
 
 def test_a_policy_returning_nan_is_a_clear_error():
