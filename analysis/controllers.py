@@ -141,6 +141,7 @@ def main() -> None:
         df = pd.read_csv(args.out.with_suffix(".csv"))
     else:
         df = run(args.trials)
+        args.out.parent.mkdir(parents=True, exist_ok=True)
         df.to_csv(args.out.with_suffix(".csv"), index=False)
     plot(df, args.out)
     (args.out.with_suffix(".md")).write_text(markdown(df) + "\n")

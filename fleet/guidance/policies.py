@@ -215,8 +215,9 @@ class Kalman(_Tracker):
     over the delay is neglected, seconds against the current's minutes). Its
     variance is the USBL model's at the fix's depth: the bearing noise
     through the geometry, sigma_alpha (d^2 + h^2) / d per axis, plus range
-    noise, GPS and the slant range's fraction. Fixes whose innovation exceeds
-    ``outlier_gate_sigma`` are rejected (outliers).
+    noise, GPS and the slant range's fraction. Fixes whose squared normalised
+    innovation, averaged over the two axes, exceeds ``outlier_gate_sigma``^2
+    are rejected (outliers).
 
     Law: v = -x_hat / T - u_hat, which cancels the current and closes the
     offset over the time to go T (floored by ``min_time_to_go_s``, at least
@@ -254,11 +255,16 @@ class Kalman(_Tracker):
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         n, v = self.cmd.shape[:2]
+        obs = np.ascontiguousarray(obs, dtype=np.float64)
+        if obs.shape[:2] != (n, v) or obs.shape[2] < _SINCE + 1:
+            raise ValueError(f"kalman: observations of shape {obs.shape}, made for ({n}, {v}, >= {_SINCE + 1})")
+        if not np.isfinite(obs[..., : _SINCE + 1]).all():
+            raise ValueError("kalman: observations hold NaN or infinite values")
         slot = self.calls % self.HISTORY
         self.calls += 1
         out = np.empty((n, v, 2))
         s = self.spec
-        _kalman_act(np.ascontiguousarray(obs, dtype=np.float64), self.x, self.u, self.pxx, self.pxu, self.puu,
+        _kalman_act(obs, self.x, self.u, self.pxx, self.pxu, self.puu,
                     self.cmd, self.moved, self.ring, slot, self.calls, self.since, self.fixes, self.rejected,
                     self.stale, self.q_x, self.tau_u, self.walk2, self.ou2, self.gate2, self.vmax, self.min_tgo,
                     s.nominal_dive_mps, s.target_m - s.ship_at_drop_m, self.dt, self.depth, s.bearing_sigma_rad,

@@ -361,7 +361,10 @@ class ControlConfig(_Strict):
         5.0, description="kalman: prior standard deviation of the offset at release, per axis (m)."
     )
     outlier_gate_sigma: PositiveFloat = Field(
-        5.0, description="kalman: fixes whose innovation exceeds this many standard deviations are rejected."
+        5.0, description=(
+            "kalman: a fix is rejected when its squared normalised innovation, averaged over the two "
+            "axes, exceeds this squared."
+        ),
     )
 
 

@@ -164,3 +164,14 @@ def test_a_policy_returning_nan_is_a_clear_error():
     sc = load(default_scenario_path(), {"ocean.depth_m": 50.0})
     with pytest.raises(ValueError, match="NaN"):
         simulate(load(sc, {"fleet.glider.control.law": "external"}), trials=2, policy=Broken)
+
+
+def test_kalman_refuses_observations_it_was_not_made_for():
+    params = engine.build_params(load(default_scenario_path(), None))
+    pol = Kalman(PolicySpec.from_params(params), 2)
+    with pytest.raises(ValueError, match="shape"):
+        pol.act(np.zeros((3, 1, OBS_DIM)))
+    bad = np.zeros((2, 1, OBS_DIM))
+    bad[0, 0, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        pol.act(bad)
