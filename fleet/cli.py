@@ -7,6 +7,7 @@ exits with status 2.
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from collections.abc import Iterator
@@ -51,11 +52,67 @@ def _fail(err: Exception) -> None:
     raise typer.Exit(EXIT_INPUT)
 
 
+EXIT_INTERRUPTED = 130
+#: Seconds between progress lines when stderr is not a terminal (piped, logged).
+PIPED_PROGRESS_S = 5.0
+
+
+def _check_out(out: Path) -> None:
+    """Make sure the output directory can be written before anything is computed (exit 2 at once if not)."""
+    import tempfile
+
+    if out.exists() and not out.is_dir():
+        _fail(InputError("--out", None, "out", f"{out} exists and is not a directory"))
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=out, prefix=".fleet-probe-"):
+            pass
+    except OSError as err:
+        _fail(InputError("--out", None, "out", f"cannot write to {out}: {err.strerror or err}"))
+
+
 @contextmanager
-def _progress(label: str, quiet: bool) -> Iterator:
-    """A rich progress bar on a terminal; silent otherwise or with --quiet."""
-    if quiet or not sys.stderr.isatty():
+def _interruptible(kept: str) -> Iterator[None]:
+    """Ctrl-C ends the command with one line saying what was kept, and exit status 130."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: {kept}", err=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+
+
+def _check_memory(scenario, trials: int) -> None:
+    """Refuse a run whose states cannot fit in this machine's memory (one line with the size it needs)."""
+    from fleet.engine import estimate_bytes
+
+    need = estimate_bytes(scenario, trials)
+    try:
+        have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return
+    if need > 0.8 * have:
+        fit = max(int(trials * 0.8 * have / need), 1)
+        _fail(InputError("--trials", None, "trials", f"{trials:,} trials of {scenario.vehicles_per_trial} vehicles "
+                         f"need about {need / 2**30:,.1f} GiB, this machine has {have / 2**30:.1f} GiB: "
+                         f"use --trials {fit:,} or fewer, or a sweep of smaller runs"))  # fmt: skip
+
+
+@contextmanager
+def _progress(label: str, quiet: bool, unit: str = "trials") -> Iterator:
+    """A rich progress bar on a terminal; a line every few seconds when piped; silent with --quiet."""
+    if quiet:
         yield None
+        return
+    if not sys.stderr.isatty():
+        last = [0.0]
+
+        def line(done: int, total: int) -> None:
+            now = time.monotonic()
+            if done >= total or now - last[0] >= PIPED_PROGRESS_S:
+                last[0] = now
+                typer.echo(f"{label}: {done:,}/{total:,} {unit}", err=True)
+
+        yield line
         return
     from rich.console import Console
     from rich.progress import (
@@ -113,7 +170,6 @@ def run(
     plots: bool = typer.Option(False, "--plots", help="Write PNG plots to DIR/plots/."),
 ) -> None:
     """Run a scenario's Monte Carlo trials; write summary.json and landings.parquet."""
-    import os
 
     from fleet.api import simulate
 
@@ -122,6 +178,8 @@ def run(
         logged = _log_list(log_trials, trials or sc.trials, mcap, plots)
     except InputError as err:
         _fail(err)
+    _check_memory(sc, trials or sc.trials)
+    _check_out(out)
     workers = workers or os.cpu_count() or 1
     start = time.perf_counter()
     external = [name for name, g in sc.fleet.items() if g.control.law == "external"]
@@ -130,7 +188,8 @@ def run(
                          "'external' needs a controller: drive it with fleet.engine.step(..., commands=...) "
                          "or the multi-agent environment, not fleet run"))  # fmt: skip
     _import_writers_meanwhile()
-    with _progress(f"{sc.name}", quiet) as update:
+    with _interruptible(f"nothing written to {out} (the run had not finished)"), \
+            _progress(f"{sc.name}", quiet) as update:
         res = simulate(sc, trials=trials, seed=seed, workers=workers, progress=update, log_trials=logged)
     elapsed = time.perf_counter() - start
     paths = res.write(out)
@@ -162,7 +221,6 @@ def evaluate(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
 ) -> None:
     """Run a scenario with a policy driving its vehicles; write summary.json and landings.parquet as fleet run."""
-    import os
 
     from fleet.api import evaluate as run_policy
     from fleet.guidance.policies import resolve_policy
@@ -182,10 +240,13 @@ def evaluate(
         controlled(sc, chosen)
     except ValueError as err:
         _fail(InputError("--groups", None, "groups", str(err).removeprefix("controlled_groups: ")))
+    _check_memory(sc, trials or sc.trials)
+    _check_out(out)
     workers = workers or os.cpu_count() or 1
     start = time.perf_counter()
     try:
-        with _progress(f"{sc.name} ({policy})", quiet) as update:
+        with _interruptible(f"nothing written to {out} (the run had not finished)"), \
+                _progress(f"{sc.name} ({policy})", quiet) as update:
             res = run_policy(policy, sc, chosen, trials=trials, seed=seed, workers=workers, progress=update)
     except ValueError as err:  # a bad group name, or a policy's bad output
         _fail(InputError(str(scenario or "default"), None, "policy", str(err)))
@@ -295,7 +356,6 @@ def reproduce(
     quiet: bool = typer.Option(False, "--quiet", "-q"),
 ) -> None:
     """Reproduce the reference study's K = 1 tables; write thesis_tables.csv and report.md."""
-    import os
 
     from fleet import reproduce as rep
 
@@ -307,8 +367,10 @@ def reproduce(
         _fail(InputError("--gains", None, "gains", f"expected comma-separated non-negative numbers, got {gains!r}"))
     if 1.0 not in gain_list:
         gain_list = [1.0] + gain_list  # the published tables are K = 1
+    _check_out(out)
     workers = workers or os.cpu_count() or 1
-    with _progress("thesis grid", quiet) as update:
+    with _interruptible(f"nothing written to {out} (the grid had not finished)"), \
+            _progress("thesis grid", quiet, unit="cells") as update:
         rows = rep.reproduce(trials=trials, gains=gain_list, seed=seed, workers=workers, progress=update)
     out.mkdir(parents=True, exist_ok=True)
     rep.write_csv(rows, out / "thesis_tables.csv")
@@ -332,7 +394,6 @@ def sweep(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
 ) -> None:
     """Run every cell of a sweep (resumable); write DIR/results.parquet."""
-    import os
 
     from fleet.sweep import build_cells, load_sweep, run_sweep
 
@@ -341,10 +402,12 @@ def sweep(
         build_cells(sw, sweep_file)  # validate every cell before running any
     except InputError as err:
         _fail(err)
+    _check_out(out)
     workers = workers or os.cpu_count() or 1
     start = time.perf_counter()
     try:
-        with _progress(f"{sw.name} (cells)", quiet) as update:
+        with _interruptible(f"the finished cells are kept in {out}; run the same command to resume"), \
+                _progress(f"{sw.name}", quiet, unit="cells") as update:
             path = run_sweep(sw, sweep_file, out, workers=workers, scheduler=scheduler, progress=update)
     except InputError as err:
         _fail(err)

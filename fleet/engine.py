@@ -158,6 +158,24 @@ def start(scenario: Scenario, trials: int | None = None, seed: int | None = None
     return initial_state(params, trials, streams), params, streams
 
 
+def estimate_bytes(scenario: Scenario, trials: int) -> int:
+    """About how much memory a run of ``trials`` holds at its peak (bytes): every trial's final state is kept.
+
+    Per vehicle and trial: its record, the channel's (with its replies in
+    flight) and the results' frames (about 1 kB with pandas' copies); per
+    trial, the ship and the shared water. An estimate for refusing what cannot
+    fit, not a measurement.
+    """
+    from fleet.acoustics.channel import CH_VEHICLE, REPLY
+
+    vehicles = scenario.vehicles_per_trial
+    per_vehicle = VEHICLE.itemsize + 1024
+    if scenario.navigation.timing != "thesis_hold":
+        per_vehicle += CH_VEHICLE.itemsize + 8 * REPLY.itemsize
+    per_trial = SHIP.itemsize + 64 * 16 * 8  # the ship; the OU modes at most
+    return int(trials) * (vehicles * per_vehicle + per_trial)
+
+
 def held_fix(state: FleetState, params: Params) -> np.ndarray:
     """(trials, vehicles, 2) each vehicle's held fix: its offset from its own target as measured (m).
 

@@ -24,6 +24,7 @@ __all__ = [
     "scenario_content",
     "scenario_sha256",
     "format_validation_error",
+    "time_step_problem",
 ]
 
 _FRIENDLY = {
@@ -75,9 +76,43 @@ def validate_data(
     if not isinstance(data, dict):
         raise InputError(source, 1, "(root)", "expected a mapping at the top level")
     try:
-        return model.model_validate(data, context={"base_dir": base_dir})
+        out = model.model_validate(data, context={"base_dir": base_dir})
     except ValidationError as exc:
         raise format_validation_error(exc, source, lines, overridden) from None
+    if isinstance(out, Scenario):
+        problem = time_step_problem(out)
+        if problem is not None:
+            loc = ("time", "dt_s")
+            suffix = " (from --set)" if any(loc[: len(p)] == p for p in overridden) else ""
+            raise InputError(source, locate(loc, lines), "time.dt_s", problem + suffix)
+    return out
+
+
+#: The most steps a run may take (a step of 1 ms over 10 000 s: 1e7).
+MAX_STEPS = 10_000_000
+#: The fewest steps the fastest descent must span for its fixes and landing to mean anything.
+MIN_DESCENT_STEPS = 20
+
+
+def time_step_problem(scenario: Scenario) -> str | None:
+    """Why the scenario's time step cannot give a meaningful run, or None.
+
+    Too short: more than :data:`MAX_STEPS` steps (the run would take hours
+    and say nothing until then). Too long: fewer than
+    :data:`MIN_DESCENT_STEPS` steps in the fastest descent (fixes, control
+    and landing would act once or twice).
+    """
+    dt = scenario.time.dt_s
+    steps = scenario.max_steps
+    if steps > MAX_STEPS:
+        return (f"{dt:g} s gives {steps:,} steps over {scenario.max_duration_s:g} s, more than "
+                f"{MAX_STEPS:,}: use a longer step (1 s is the study's)")  # fmt: skip
+    fastest = max(g.dive_rate_mps for g in scenario.fleet.values())
+    descent = scenario.ocean.depth_m / fastest
+    if descent < MIN_DESCENT_STEPS * dt:
+        return (f"{dt:g} s is longer than 1/{MIN_DESCENT_STEPS} of the fastest descent ({descent:g} s): "
+                "fixes, control and landing would act a few times at most; use a shorter step")  # fmt: skip
+    return None
 
 
 def load_scenario(
