@@ -28,8 +28,18 @@ app = typer.Typer(
 EXIT_INPUT = 2
 
 
+def _version(value: bool) -> None:
+    if value:
+        from fleet import __version__
+
+        typer.echo(f"fleet {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
-def _setup() -> None:
+def _setup(
+    version: bool = typer.Option(False, "--version", is_eager=True, callback=_version, help="Print the version."),
+) -> None:
     """fleet: simulate deploying landers and vertical gliders from one ship."""
     import warnings
 
@@ -203,7 +213,7 @@ def run(
 
         paths["plots"] = plot_run(out)
     if not quiet:
-        _print_summary(res.summary, elapsed, paths)
+        _print_summary(res.summary, elapsed, paths, sc)
 
 
 @app.command()
@@ -253,7 +263,7 @@ def evaluate(
     elapsed = time.perf_counter() - start
     paths = res.write(out)
     if not quiet:
-        _print_summary(res.summary, elapsed, paths)
+        _print_summary(res.summary, elapsed, paths, sc)
 
 
 def _import_writers_meanwhile() -> None:
@@ -285,26 +295,50 @@ def _log_list(text: str | None, trials: int, mcap: bool, plots: bool) -> list[in
     return out
 
 
-def _print_summary(s: dict, elapsed: float, paths: dict) -> None:
-    from rich.console import Console
-    from rich.table import Table
+def summary_rows(s: dict, sc) -> tuple[str, list[tuple[str, str]]]:
+    """The terminal summary: a title naming the model and the sea, sigma_E first, then each subsystem's figures."""
 
-    t = Table(title=f"{s['scenario']}: {s['trials']} trials x {s['vehicles_per_trial']} vehicles", show_header=True)
-    t.add_column("figure")
-    t.add_column("value", justify="right")
-    lo, hi = s["sigma_x_ci95_m"]
+    def ci(key: str) -> str:
+        lo, hi = s[key]
+        return f"[{lo:.3f}, {hi:.3f}]"
+
+    models = "/".join(sorted({g.model for g in sc.fleet.values()}))
+    kinds = "+".join(sc.ocean.current.kinds)
+    title = (f"{s['scenario']}: {s['trials']} trials x {s['vehicles_per_trial']} vehicles, {models}, "
+             f"{sc.ocean.depth_m:g} m, current {kinds}, fixes {sc.navigation.timing}")  # fmt: skip
     rows = [
-        ("landed", f"{s['landed']} of {s['trials'] * s['vehicles_per_trial']}"),
-        ("sigma_x (m) [95% CI]", f"{s['sigma_x_m']:.3f} [{lo:.3f}, {hi:.3f}]"),
-        ("sigma_y (m)", f"{s['sigma_y_m']:.3f}"),
+        ("sigma_E (m) [95% CI]", f"{s['sigma_e_m']:.3f} {ci('sigma_e_ci95_m')}"),
+        ("sigma_x / sigma_y (m)", f"{s['sigma_x_m']:.3f} / {s['sigma_y_m']:.3f}"),
         ("radial RMS (m)", f"{s['radial_rms_m']:.3f}"),
         ("CEP50 / CEP95 (m)", f"{s['cep50_m']:.3f} / {s['cep95_m']:.3f}"),
         (f"P(within {s['tolerance_m']:g} m)", f"{s['p_within_tolerance']:.4f}"),
+        ("landed", f"{s['landed']} of {s['trials'] * s['vehicles_per_trial']}"),
         ("mean descent time (s)", f"{s['mean_descent_time_s']:.1f}"),
-        ("mean fix interval (s)", f"{s['mean_fix_interval_s']:.3f}"),
-        ("wall time (s)", f"{elapsed:.2f}"),
-    ]
-    for k, v in rows:
+        ("mean / max fix interval (s)", f"{s['mean_fix_interval_s']:.3f} / {s.get('max_fix_interval_s', float('nan')):.1f}"),
+    ]  # fmt: skip
+    if sc.navigation.timing != "thesis_hold":
+        rows += [("replies lost (fraction of fixes)", f"{s.get('fixes_lost_fraction', 0.0):.4f}"),
+                 ("replies garbled per trial", f"{s.get('replies_garbled', 0.0):.2f}")]  # fmt: skip
+    if "collisions_per_trial" in s and sc.collisions.enabled and (sc.vehicles_per_trial > 1
+                                                                   or sc.ocean.seafloor.obstacles):  # fmt: skip
+        rows += [("contacts per trial (water / landing)", f"{s['collisions_per_trial']:.2f} "
+                  f"({s.get('collisions_descent_per_trial', 0.0):.2f} / {s.get('collisions_landing_per_trial', 0.0):.2f})"),
+                 ("P(trial with a contact)", f"{s.get('p_trial_with_collision', 0.0):.4f}")]  # fmt: skip
+    if sc.ocean.seafloor.kind != "flat" or any(g.body.kind != "glider" for g in sc.fleet.values()):
+        rows += [("P(upright)", f"{s.get('p_upright', float('nan')):.4f}"),
+                 ("mean impact energy (J)", f"{s.get('mean_impact_energy_j', float('nan')):.1f}")]  # fmt: skip
+    return title, rows
+
+
+def _print_summary(s: dict, elapsed: float, paths: dict, sc) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    title, rows = summary_rows(s, sc)
+    t = Table(title=title, show_header=True)
+    t.add_column("figure")
+    t.add_column("value", justify="right")
+    for k, v in [*rows, ("wall time (s)", f"{elapsed:.2f}")]:
         t.add_row(k, v)
     con = Console()
     con.print(t)

@@ -49,3 +49,31 @@ def test_progress_is_reported_when_piped(tmp_path):
     r = CliRunner().invoke(app, ["run", "-n", "2000", "-o", str(tmp_path), "--set", "ocean.depth_m=200"])
     assert r.exit_code == 0, r.output
     assert "default-basic-glider: 2,000/2,000 trials" in r.output  # the last line at least (not a terminal)
+
+
+def test_the_terminal_summary_leads_with_sigma_e_and_shows_what_the_scenario_turns_on():
+    from fleet.cli import summary_rows
+    from fleet.env.core import load
+    from tests.conftest import SCENARIOS
+
+    cases = {
+        None: ([], ["replies lost", "contacts per trial", "P(upright)"]),
+        SCENARIOS / "fleet" / "row_of_8_staggered.yaml": (["replies lost", "contacts per trial"], ["P(upright)"]),
+        SCENARIOS / "landing" / "slope20_legs.yaml": (["P(upright)"], ["replies lost"]),
+    }
+    for path, (present, absent) in cases.items():
+        sc = load(path, {"ocean.depth_m": 200.0} if path is None else None)
+        s = fleet.api.simulate(sc, trials=3, seed=1).summary
+        title, rows = summary_rows(s, sc)
+        names = [r[0] for r in rows]
+        assert names[0] == "sigma_E (m) [95% CI]" and f"{s['sigma_e_m']:.3f}" in rows[0][1]
+        assert sc.fleet[next(iter(sc.fleet))].model in title and f"{sc.ocean.depth_m:g} m" in title
+        assert all(any(n.startswith(p) for n in names) for p in present), (path, names)
+        assert not any(n.startswith(a) for n in names for a in absent), (path, names)
+
+
+def test_version():
+    from fleet import __version__
+
+    r = CliRunner().invoke(app, ["--version"])
+    assert r.exit_code == 0 and r.output.strip() == f"fleet {__version__}"
