@@ -42,10 +42,6 @@ class Driver:
     def active(self) -> bool:
         return bool(self.parts)
 
-    @property
-    def drives_external(self) -> bool:
-        return any(who.startswith("policy") for _, _, who in self.parts)
-
     def __call__(self, state, params, commands: np.ndarray | None = None) -> np.ndarray | None:
         """The step's commands: ``commands`` (or zeros) with the policies' vehicles filled in."""
         if not self.parts:

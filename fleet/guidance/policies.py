@@ -104,7 +104,14 @@ class Filtered(ProportionalAngle):
 
 
 class _Tracker:
-    """Shared bookkeeping: the clock, the commanded displacement since each step, time to go."""
+    """Shared state of the time-to-go laws: the clock, the last command, the commanded displacement.
+
+    Each step is one compiled loop over the vehicles (:func:`_pursuit_act`,
+    :func:`_kalman_act`) that accounts for the step just flown
+    (:func:`_track`), carries a delayed fix forward by the displacement since
+    its time of validity (:func:`_moved_since`) and divides by the time to go
+    (:func:`_time_to_go`).
+    """
 
     HISTORY_S = 300.0  # commanded displacement kept to carry a delayed fix forward (s)
 
@@ -125,75 +132,109 @@ class _Tracker:
         self.ring = np.zeros((self.HISTORY, trials, v, 2))
         self.calls = 0
 
-    def advance(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Account for the last step; return (h, elapsed since the last call, new-fix mask)."""
-        since = obs[..., _SINCE].astype(float)
-        h = np.clip(since - np.maximum(self.since, 0.0), 0.0, None)
-        h = np.where(since > 0, np.minimum(h, np.maximum(since, 0.0)), 0.0)
-        self.moved += self.cmd * h[..., None]
+    def _begin(self, obs: np.ndarray) -> tuple[np.ndarray, int]:
+        """The observations, checked against the batch; the ring slot of this call (the call counted)."""
+        n, v = self.cmd.shape[:2]
+        obs = np.ascontiguousarray(obs, dtype=np.float64)
+        name = type(self).__name__.lower()
+        if obs.shape[:2] != (n, v) or obs.shape[2] < _SINCE + 1:
+            raise ValueError(f"{name}: observations of shape {obs.shape}, made for ({n}, {v}, >= {_SINCE + 1})")
+        if not np.isfinite(obs[..., : _SINCE + 1]).all():
+            raise ValueError(f"{name}: observations hold NaN or infinite values")
         slot = self.calls % self.HISTORY
-        self.ring[slot] = self.moved
         self.calls += 1
-        self.since = since
-        fixes = obs[..., _FIXES].astype(float)
-        new = fixes > self.fixes
-        self.fixes = fixes
-        return h, since, new
-
-    def moved_since(self, lag_s: np.ndarray) -> np.ndarray:
-        """(n, v, 2) commanded displacement over the last ``lag_s`` seconds (n, v), up to this call.
-
-        Calls come one step apart: the displacement at ``now - lag`` lies
-        between the entries ``b`` and ``b - 1`` calls back, b = ceil(lag / dt);
-        lags beyond the kept history are clamped to its oldest entry (callers
-        skip such fixes: :meth:`within_history`).
-        """
-        kept = min(self.calls, self.HISTORY) - 1
-        steps = np.clip(lag_s / self.dt, 0.0, kept)
-        back = np.ceil(steps - 1e-9).astype(np.int64)
-        frac = back - steps  # of the step after the entry `back` calls back
-        last = self.calls - 1
-        older = ((last - back) % self.HISTORY)[None, ..., None]
-        newer = ((last - np.maximum(back - 1, 0)) % self.HISTORY)[None, ..., None]
-        a = np.take_along_axis(self.ring, older, axis=0)[0]
-        b = np.take_along_axis(self.ring, newer, axis=0)[0]
-        return self.moved - (a + (b - a) * frac[..., None])
-
-    def within_history(self, lag_s: np.ndarray) -> np.ndarray:
-        """Whether a fix this old can be carried forward (its lag lies inside the kept history)."""
-        return lag_s <= (self.HISTORY - 1) * self.dt
-
-    def time_to_go(self, obs: np.ndarray) -> np.ndarray:
-        """(n, v) estimated time to touchdown (s), at least the floor: altimeter, else the nominal depth."""
-        depth = obs[..., _DEPTH].astype(float)
-        alt = obs[..., _ALT].astype(float)
-        dive = np.maximum(obs[..., _DIVE].astype(float), 0.05 * self.spec.nominal_dive_mps)
-        dive = np.where(obs[..., _DIVE] > 0, dive, self.spec.nominal_dive_mps)
-        remaining = np.where(alt >= 0, alt, np.maximum(self.depth - depth, 0.0))
-        return np.maximum(remaining / dive, self.min_tgo)
-
-    def finish(self, cmd: np.ndarray, falling: np.ndarray) -> np.ndarray:
-        cmd = np.where(falling[..., None], saturate(cmd, self.vmax), 0.0)
-        self.cmd = cmd
-        return cmd
+        return obs, slot
 
 
 class Pursuit(_Tracker):
     """Steer the estimated offset to zero over the estimated time to go: v = -x_hat / T_go.
 
     x_hat is the held fix carried forward by the vehicle's own commanded
-    displacement since the fix's time of validity; no filtering and no
-    current estimate (a baseline: it chases each fix's noise).
+    displacement since the fix's time of validity (lags beyond the kept
+    history use its oldest entry); no filtering and no current estimate (a
+    baseline: it chases each fix's noise).
     """
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        _, since, _ = self.advance(obs)
-        age = obs[..., _AGE].astype(float)
-        has = obs[..., _FIXES] > 0
-        est = obs[..., _OFF].astype(float) + self.moved_since(age)
-        est = np.where(has[..., None], est, 0.0)
-        tgo = self.time_to_go(obs)
-        return self.finish(-est / tgo[..., None], since >= 0)
+        obs, slot = self._begin(obs)
+        out = np.empty(self.cmd.shape)
+        _pursuit_act(obs, self.cmd, self.moved, self.ring, slot, self.calls, self.since, self.fixes, self.vmax,
+                     self.min_tgo, self.spec.nominal_dive_mps, self.dt, self.depth, out)  # fmt: skip
+        return out
+
+
+@compiled
+def _track(i, j, o, cmd, moved, ring, slot, prev_since, prev_fixes):
+    """Account for the step vehicle (i, j) just flew at its last command; return (its length h, a new fix)."""
+    since = o[_SINCE]
+    h = 0.0
+    if since > 0.0:
+        h = min(max(since - max(prev_since[i, j], 0.0), 0.0), since)
+    prev_since[i, j] = since
+    for a in range(2):
+        moved[i, j, a] += cmd[i, j, a] * h
+        ring[slot, i, j, a] = moved[i, j, a]
+    new = o[_FIXES] > prev_fixes[i, j]
+    prev_fixes[i, j] = o[_FIXES]
+    return h, new
+
+
+@compiled
+def _moved_since(i, j, a, lag, moved, ring, calls, dt):
+    """Commanded displacement of vehicle (i, j) on axis a over the last ``lag`` seconds, up to this call.
+
+    Calls come one step apart: the displacement at ``now - lag`` lies between
+    the entries ``b`` and ``b - 1`` calls back, b = ceil(lag / dt); lags beyond
+    the kept history are clamped to its oldest entry.
+    """
+    hist = ring.shape[0]
+    steps = min(max(lag / dt, 0.0), min(calls, hist) - 1)
+    back = int(math.ceil(steps - 1e-9))
+    frac = back - steps  # of the step after the entry `back` calls back
+    last = calls - 1
+    older = ring[(last - back) % hist, i, j, a]
+    newer = ring[(last - max(back - 1, 0)) % hist, i, j, a]
+    return moved[i, j, a] - (older + (newer - older) * frac)
+
+
+@compiled
+def _time_to_go(o, nominal, depth_m, min_tgo):
+    """Estimated time to touchdown (s), at least the floor: the altimeter where it reads, else the nominal depth."""
+    dive = o[_DIVE]
+    zdot = max(dive, 0.05 * nominal) if dive > 0.0 else nominal
+    alt = o[_ALT]
+    remaining = alt if alt >= 0.0 else max(depth_m - o[_DEPTH], 0.0)
+    return max(remaining / zdot, min_tgo)
+
+
+@compiled
+def _command(i, j, cx, cy, falling, vmax, cmd, out):
+    """The command flown (saturated at vmax; zero unless falling), kept for the next step and returned."""
+    if not falling:
+        cx, cy = 0.0, 0.0
+    speed = math.sqrt(cx * cx + cy * cy)
+    if speed > vmax:
+        cx *= vmax / speed
+        cy *= vmax / speed
+    cmd[i, j, 0] = out[i, j, 0] = cx
+    cmd[i, j, 1] = out[i, j, 1] = cy
+
+
+@compiled(nogil=True)
+def _pursuit_act(obs, cmd, moved, ring, slot, calls, prev_since, prev_fixes, vmax, min_tgo, nominal, dt, depth_m,
+                 out):  # fmt: skip
+    """One step of :class:`Pursuit` for every vehicle (in place)."""
+    n, v = obs.shape[0], obs.shape[1]
+    for i in range(n):
+        for j in range(v):
+            o = obs[i, j]
+            _track(i, j, o, cmd, moved, ring, slot, prev_since, prev_fixes)
+            tgo = _time_to_go(o, nominal[j], depth_m, min_tgo[j])
+            cx, cy = 0.0, 0.0
+            if o[_FIXES] > 0:
+                cx = -(o[0] + _moved_since(i, j, 0, o[_AGE], moved, ring, calls, dt)) / tgo
+                cy = -(o[1] + _moved_since(i, j, 1, o[_AGE], moved, ring, calls, dt)) / tgo
+            _command(i, j, cx, cy, o[_SINCE] >= 0.0, vmax[j], cmd, out)
 
 
 class Kalman(_Tracker):
@@ -254,21 +295,14 @@ class Kalman(_Tracker):
         self.stale = np.zeros((trials, v), dtype=np.int64)  # fixes older than the history (not used)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        n, v = self.cmd.shape[:2]
-        obs = np.ascontiguousarray(obs, dtype=np.float64)
-        if obs.shape[:2] != (n, v) or obs.shape[2] < _SINCE + 1:
-            raise ValueError(f"kalman: observations of shape {obs.shape}, made for ({n}, {v}, >= {_SINCE + 1})")
-        if not np.isfinite(obs[..., : _SINCE + 1]).all():
-            raise ValueError("kalman: observations hold NaN or infinite values")
-        slot = self.calls % self.HISTORY
-        self.calls += 1
-        out = np.empty((n, v, 2))
+        obs, slot = self._begin(obs)
+        out = np.empty(self.cmd.shape)
         s = self.spec
-        _kalman_act(obs, self.x, self.u, self.pxx, self.pxu, self.puu,
-                    self.cmd, self.moved, self.ring, slot, self.calls, self.since, self.fixes, self.rejected,
-                    self.stale, self.q_x, self.tau_u, self.walk2, self.ou2, self.gate2, self.vmax, self.min_tgo,
-                    s.nominal_dive_mps, s.target_m - s.ship_at_drop_m, self.dt, self.depth, s.bearing_sigma_rad,
-                    s.range_sigma_m, s.range_sigma_fraction, s.gps_sigma_m, out)  # fmt: skip
+        _kalman_act(obs, self.x, self.u, self.pxx, self.pxu, self.puu, self.cmd, self.moved, self.ring, slot,
+                    self.calls, self.since, self.fixes, self.rejected, self.stale, self.q_x, self.tau_u, self.walk2,
+                    self.ou2, self.gate2, self.vmax, self.min_tgo, s.nominal_dive_mps, s.target_m - s.ship_at_drop_m,
+                    self.dt, self.depth, s.bearing_sigma_rad, s.range_sigma_m, s.range_sigma_fraction, s.gps_sigma_m,
+                    out)  # fmt: skip
         return out
 
 
@@ -276,29 +310,12 @@ class Kalman(_Tracker):
 def _kalman_act(obs, x, u, pxx, pxu, puu, cmd, moved, ring, slot, calls, prev_since, prev_fixes, rejected, stale,
                 q_x, tau_u, walk2, ou2, gate2, vmax, min_tgo, nominal, from_ship, dt, depth_m, bearing, r0, rf, gps,
                 out):  # fmt: skip
-    """One step of :class:`Kalman` for every vehicle (in place): account for the step, predict, update, command.
-
-    The same bookkeeping as :meth:`_Tracker.advance` and
-    :meth:`_Tracker.moved_since`, per vehicle, in compiled code.
-    """
+    """One step of :class:`Kalman` for every vehicle (in place): account for the step, predict, update, command."""
     n, v = obs.shape[0], obs.shape[1]
-    hist = ring.shape[0]
-    kept = min(calls, hist) - 1
-    last = calls - 1
     for i in range(n):
         for j in range(v):
             o = obs[i, j]
-            since = o[_SINCE]
-            # the step just flown, at the last command
-            h = 0.0
-            if since > 0.0:
-                h = min(max(since - max(prev_since[i, j], 0.0), 0.0), since)
-            prev_since[i, j] = since
-            for a in range(2):
-                moved[i, j, a] += cmd[i, j, a] * h
-                ring[slot, i, j, a] = moved[i, j, a]
-            new = o[_FIXES] > prev_fixes[i, j]
-            prev_fixes[i, j] = o[_FIXES]
+            h, new = _track(i, j, o, cmd, moved, ring, slot, prev_since, prev_fixes)
             # predict: x' = x + (c + u) h, u' = a u; P = F P F' + Q with F = [[1, h], [0, a]]
             aa = math.exp(-h / tau_u[j])
             for a in range(2):
@@ -309,46 +326,29 @@ def _kalman_act(obs, x, u, pxx, pxu, puu, cmd, moved, ring, slot, calls, prev_si
                 pxu[i, j, a] = aa * (p_xu + h * p_uu)
                 puu[i, j, a] = aa * aa * p_uu + ou2 * (1.0 - aa * aa) + walk2[j] * h
             if new:
-                _kalman_update(i, j, o, x, u, pxx, pxu, puu, moved, ring, kept, last, hist, rejected, stale, gate2,
-                               from_ship, dt, bearing, r0, rf, gps)  # fmt: skip
-            # command: cancel the current, close the offset over the time to go; saturate
-            dive = o[_DIVE]
-            zdot = max(dive, 0.05 * nominal[j]) if dive > 0.0 else nominal[j]
-            alt = o[_ALT]
-            remaining = alt if alt >= 0.0 else max(depth_m - o[_DEPTH], 0.0)
-            tgo = max(remaining / zdot, min_tgo[j])
-            cx, cy = 0.0, 0.0
-            if since >= 0.0:
-                cx = -x[i, j, 0] / tgo - u[i, j, 0]
-                cy = -x[i, j, 1] / tgo - u[i, j, 1]
-                speed = math.sqrt(cx * cx + cy * cy)
-                if speed > vmax[j]:
-                    cx *= vmax[j] / speed
-                    cy *= vmax[j] / speed
-            cmd[i, j, 0] = out[i, j, 0] = cx
-            cmd[i, j, 1] = out[i, j, 1] = cy
+                _kalman_update(i, j, o, x, u, pxx, pxu, puu, moved, ring, calls, rejected, stale, gate2, from_ship,
+                               dt, bearing, r0, rf, gps)  # fmt: skip
+            # command: cancel the current, close the offset over the time to go
+            tgo = _time_to_go(o, nominal[j], depth_m, min_tgo[j])
+            _command(i, j, -x[i, j, 0] / tgo - u[i, j, 0], -x[i, j, 1] / tgo - u[i, j, 1], o[_SINCE] >= 0.0, vmax[j],
+                     cmd, out)  # fmt: skip
 
 
 @compiled
-def _kalman_update(i, j, o, x, u, pxx, pxu, puu, moved, ring, kept, last, hist, rejected, stale, gate2, from_ship,
-                   dt, bearing, r0, rf, gps):  # fmt: skip
+def _kalman_update(i, j, o, x, u, pxx, pxu, puu, moved, ring, calls, rejected, stale, gate2, from_ship, dt,
+                   bearing, r0, rf, gps):  # fmt: skip
     """The delayed fix of vehicle (i, j): H = [1, -lag], latency carried by the vehicle's own displacement."""
     lag = o[_AGE]
-    if lag > (hist - 1) * dt:  # older than the kept displacement: cannot be carried forward
+    if lag > (ring.shape[0] - 1) * dt:  # older than the kept displacement: cannot be carried forward
         stale[i, j] += 1
         return
-    steps = min(max(lag / dt, 0.0), kept)
-    back = int(math.ceil(steps - 1e-9))
-    frac = back - steps
-    older = (last - back) % hist
-    newer = (last - max(back - 1, 0)) % hist
     d = max(o[_DEPTH] - o[_DIVE] * lag, 1.0)
     hx, hy = o[0] + from_ship[j, 0], o[1] + from_ship[j, 1]  # from the ship's planned position
     slant = math.sqrt(d * d + hx * hx + hy * hy)
-    ix, sx, hpx0, hpu0 = _axis_innovation(i, j, 0, o, hx, d, slant, x, u, pxx, pxu, puu, moved, ring, older, newer,
-                                          frac, lag, bearing, r0, rf, gps)  # fmt: skip
-    iy, sy, hpx1, hpu1 = _axis_innovation(i, j, 1, o, hy, d, slant, x, u, pxx, pxu, puu, moved, ring, older, newer,
-                                          frac, lag, bearing, r0, rf, gps)  # fmt: skip
+    ix, sx, hpx0, hpu0 = _axis_innovation(i, j, 0, o, hx, d, slant, x, u, pxx, pxu, puu, moved, ring, calls, dt, lag,
+                                          bearing, r0, rf, gps)  # fmt: skip
+    iy, sy, hpx1, hpu1 = _axis_innovation(i, j, 1, o, hy, d, slant, x, u, pxx, pxu, puu, moved, ring, calls, dt, lag,
+                                          bearing, r0, rf, gps)  # fmt: skip
     if ix * ix / sx + iy * iy / sy > 2.0 * gate2[j]:  # an outlier
         rejected[i, j] += 1
         return
@@ -357,12 +357,11 @@ def _kalman_update(i, j, o, x, u, pxx, pxu, puu, moved, ring, kept, last, hist, 
 
 
 @compiled
-def _axis_innovation(i, j, a, o, ha, d, slant, x, u, pxx, pxu, puu, moved, ring, older, newer, frac, lag, bearing,
-                     r0, rf, gps):  # fmt: skip
+def _axis_innovation(i, j, a, o, ha, d, slant, x, u, pxx, pxu, puu, moved, ring, calls, dt, lag, bearing, r0, rf,
+                     gps):  # fmt: skip
     """(innovation, its variance, (H P)_x, (H P)_u) of one axis: the USBL variance at the fix's depth."""
     r = (bearing * (d * d + ha * ha) / d) ** 2 + ((r0 + rf * slant) * abs(ha) / slant) ** 2 + gps * gps
-    past = ring[older, i, j, a] + (ring[newer, i, j, a] - ring[older, i, j, a]) * frac
-    pred = x[i, j, a] - (moved[i, j, a] - past) - u[i, j, a] * lag
+    pred = x[i, j, a] - _moved_since(i, j, a, lag, moved, ring, calls, dt) - u[i, j, a] * lag
     hp_x = pxx[i, j, a] - lag * pxu[i, j, a]
     hp_u = pxu[i, j, a] - lag * puu[i, j, a]
     return o[a] - pred, hp_x - lag * hp_u + r, hp_x, hp_u
