@@ -37,12 +37,13 @@ from typing import Protocol
 import numpy as np
 
 from fleet._jit import compiled
+from fleet.acoustics.usbl import true_angle
 from fleet.constants import THESIS_FILTER_TAU_S
-from fleet.guidance.control import filter_tau
+from fleet.guidance.control import Law, command, filter_coefficient, filter_tau, low_pass, saturate
 from fleet.guidance.observation import PolicySpec
 
 # observation columns (fleet.guidance.observation.OBS_FIELDS)
-_OFF, _AGE, _FIXES, _DEPTH, _ALT, _DIVE, _SINCE = slice(0, 2), 2, 3, 4, 5, 6, 7
+_AGE, _FIXES, _DEPTH, _ALT, _DIVE, _SINCE = 2, 3, 4, 5, 6, 7  # (0, 1: the held fix's offset)
 
 
 class Policy(Protocol):
@@ -52,45 +53,66 @@ class Policy(Protocol):
 PolicyFactory = Callable[[PolicySpec, int], Policy]
 
 
-def saturate(cmd: np.ndarray, vmax: np.ndarray) -> np.ndarray:
-    """Limit each (..., 2) command's magnitude to vmax (per vehicle, broadcast), as the engine does."""
-    speed = np.hypot(cmd[..., 0], cmd[..., 1])
-    scale = np.where(speed > vmax, vmax / np.where(speed > 0, speed, 1.0), 1.0)
-    return cmd * scale[..., None]
-
-
 def _gain(spec: PolicySpec, name: str, default: float) -> np.ndarray:
     return np.array([getattr(c, name, default) for c in spec.controls], dtype=float)
+
+
+def _checked(obs: np.ndarray, shape: tuple[int, int], name: str) -> np.ndarray:
+    """Observations as float64 (trials, vehicles, D) for a batch of ``shape``; a one-line error otherwise."""
+    obs = np.ascontiguousarray(obs, dtype=np.float64)
+    if obs.ndim != 3 or obs.shape[:2] != shape or obs.shape[2] < _SINCE + 1:
+        raise ValueError(f"{name}: observations of shape {obs.shape}, made for ({shape[0]}, {shape[1]}, "
+                         f">= {_SINCE + 1})")  # fmt: skip
+    if not np.isfinite(obs[..., : _SINCE + 1]).all():
+        raise ValueError(f"{name}: observations hold NaN or infinite values")
+    return obs
 
 
 class ProportionalAngle:
     """The study's law (Eq. 3.6): v = -K alpha zdot_nominal on the held fix's angle at the current depth.
 
     ``filter_tau_s`` > 0 low-pass filters the angle first (Eq. 3.14, ``filtered``).
-    Gains default to each group's ``control`` in the scenario.
+    Gains default to each group's ``control`` in the scenario. The step is the
+    compiled law's own functions (``fleet.guidance.control``) in a loop over
+    the vehicles.
     """
 
     def __init__(self, spec: PolicySpec, trials: int, gain: float | None = None, filter_tau_s: float | None = None):
         v = spec.vehicles
         self.gain = np.full(v, gain, dtype=float) if gain is not None else _gain(spec, "gain", 1.0)
-        tau = np.full(v, float(filter_tau_s)) if filter_tau_s is not None else np.array([filter_tau(c) for c in
-                                                                                         spec.controls])  # fmt: skip
-        self.kf = spec.dt_s / (tau + spec.dt_s)
+        tau = [float(filter_tau_s)] * v if filter_tau_s is not None else [filter_tau(c) for c in spec.controls]
+        self.kf = np.array([filter_coefficient(t, spec.dt_s) for t in tau])
         self.ref = spec.nominal_dive_mps
         self.vmax = spec.vmax_mps
         self.filtered = np.zeros((trials, v, 2))
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        depth = obs[..., _DEPTH, None].astype(float)
-        off = obs[..., _OFF].astype(float)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            angle = np.where(depth > 0, np.arctan(off / depth), np.arctan2(off, depth))
-        angle = np.where(obs[..., _FIXES, None] > 0, angle, 0.0)
-        self.filtered = (1.0 - self.kf[:, None]) * self.filtered + self.kf[:, None] * angle
-        falling = obs[..., _SINCE] >= 0
-        self.filtered[~falling] = 0.0
-        cmd = -self.gain[:, None] * self.filtered * self.ref[:, None]
-        return saturate(cmd, self.vmax)
+        obs = _checked(obs, self.filtered.shape[:2], type(self).__name__.lower())
+        out = np.empty(self.filtered.shape)
+        _proportional_act(obs, self.filtered, self.gain, self.kf, self.ref, self.vmax, out)
+        return out
+
+
+@compiled(nogil=True)
+def _proportional_act(obs, filtered, gain, kf, ref, vmax, out):
+    """One step of :class:`ProportionalAngle`: the held fix's angle, low-pass filtered, the law, saturated."""
+    n, v = obs.shape[0], obs.shape[1]
+    for i in range(n):
+        for j in range(v):
+            o = obs[i, j]
+            if o[_SINCE] < 0.0:  # on deck
+                filtered[i, j, 0] = filtered[i, j, 1] = out[i, j, 0] = out[i, j, 1] = 0.0
+                continue
+            ax = ay = 0.0
+            if o[_FIXES] > 0:
+                ax = true_angle(o[0], o[_DEPTH])
+                ay = true_angle(o[1], o[_DEPTH])
+            fx = filtered[i, j, 0] = low_pass(filtered[i, j, 0], ax, kf[j])
+            fy = filtered[i, j, 1] = low_pass(filtered[i, j, 1], ay, kf[j])
+            vx, vy, _ = saturate(command(Law.proportional_angle, gain[j], fx, ref[j]),
+                                 command(Law.proportional_angle, gain[j], fy, ref[j]), vmax[j])  # fmt: skip
+            out[i, j, 0] = vx
+            out[i, j, 1] = vy
 
 
 class Filtered(ProportionalAngle):
@@ -99,8 +121,8 @@ class Filtered(ProportionalAngle):
     def __init__(self, spec: PolicySpec, trials: int, gain: float | None = None, filter_tau_s: float | None = None):
         super().__init__(spec, trials, gain, filter_tau_s)
         if filter_tau_s is None:  # each group's own filter, or the study's where it sets none
-            tau = np.array([c.filter_tau_s or THESIS_FILTER_TAU_S for c in spec.controls])
-            self.kf = spec.dt_s / (tau + spec.dt_s)
+            self.kf = np.array([filter_coefficient(c.filter_tau_s or THESIS_FILTER_TAU_S, spec.dt_s)
+                                for c in spec.controls])  # fmt: skip
 
 
 class _Tracker:
@@ -134,13 +156,7 @@ class _Tracker:
 
     def _begin(self, obs: np.ndarray) -> tuple[np.ndarray, int]:
         """The observations, checked against the batch; the ring slot of this call (the call counted)."""
-        n, v = self.cmd.shape[:2]
-        obs = np.ascontiguousarray(obs, dtype=np.float64)
-        name = type(self).__name__.lower()
-        if obs.shape[:2] != (n, v) or obs.shape[2] < _SINCE + 1:
-            raise ValueError(f"{name}: observations of shape {obs.shape}, made for ({n}, {v}, >= {_SINCE + 1})")
-        if not np.isfinite(obs[..., : _SINCE + 1]).all():
-            raise ValueError(f"{name}: observations hold NaN or infinite values")
+        obs = _checked(obs, self.cmd.shape[:2], type(self).__name__.lower())
         slot = self.calls % self.HISTORY
         self.calls += 1
         return obs, slot
@@ -212,10 +228,7 @@ def _command(i, j, cx, cy, falling, vmax, cmd, out):
     """The command flown (saturated at vmax; zero unless falling), kept for the next step and returned."""
     if not falling:
         cx, cy = 0.0, 0.0
-    speed = math.sqrt(cx * cx + cy * cy)
-    if speed > vmax:
-        cx *= vmax / speed
-        cy *= vmax / speed
+    cx, cy, _ = saturate(cx, cy, vmax)
     cmd[i, j, 0] = out[i, j, 0] = cx
     cmd[i, j, 1] = out[i, j, 1] = cy
 
@@ -429,4 +442,4 @@ def check_commands(cmd, shape: tuple[int, ...], who: str) -> np.ndarray:
 
 
 __all__ = ["POLICIES", "Filtered", "Kalman", "Policy", "PolicyFactory", "ProportionalAngle", "Pursuit", "Zero",
-           "check_commands", "resolve_policy", "saturate"]  # fmt: skip
+           "check_commands", "resolve_policy"]  # fmt: skip

@@ -109,6 +109,8 @@ def test_proportional_policy_equals_the_built_in_law_on_the_channel():
     assert np.allclose(built_in.x_m, policy.x_m, atol=1e-6, rtol=0)
     assert np.allclose(built_in.y_m, policy.y_m, atol=1e-6, rtol=0)
     assert (built_in.fixes == policy.fixes).all()
+    # the policy runs the compiled law's own functions: on the channel (offsets held as measured) bit for bit
+    assert np.array_equal(built_in.x_m, policy.x_m) and np.array_equal(built_in.y_m, policy.y_m)
 
 
 def test_policy_law_in_a_scenario_is_deterministic_on_any_number_of_workers():
