@@ -81,7 +81,7 @@ class BatchedFleetEnv:
         reward = np.where(self._alive, reward, 0.0)
         landed = ev["landed"]
         if landed.any():
-            self._error[landed] = self._core.landing_errors()[landed]
+            self._error[landed] = self._core.distances()[landed]
         self._alive &= ~(term | trunc)
         infos = {"fix": ev["fix"], "landed": landed, "contacts": ev["contacts"], "landing_error_m": self._error.copy()}
         return obs.astype(np.float32), reward.astype(np.float32), term, trunc, infos

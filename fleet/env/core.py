@@ -147,7 +147,7 @@ class Episodes:
         self._held = take(self.streams)  # the kernel's stream states, kept between steps
         self.driver = Driver(self.params, trials)
         self.contacts_total = np.zeros((trials, len(self.agents)), dtype=np.int64)
-        self._distance = self._true_distance()
+        self._distance = self.distances()
         return self.observe()
 
     def observe(self) -> np.ndarray:
@@ -155,11 +155,8 @@ class Episodes:
         obs = observe(self.state, self.params, self.neighbours, self.altimeter_range_m)[:, self.agent_index]
         return np.clip(obs, self.low, self.high)
 
-    def landing_errors(self) -> np.ndarray:
-        """(trials, agents) distance from the target (m): the landing error once landed."""
-        return self._true_distance()
-
-    def _true_distance(self) -> np.ndarray:
+    def distances(self) -> np.ndarray:
+        """(trials, agents) true distance from the target (m): the landing error once landed."""
         off = self.state.vehicles.pos_m[:, self.agent_index] - self.params.target_m[self.agent_index]
         return np.hypot(off[..., 0], off[..., 1])
 
@@ -209,7 +206,7 @@ class Episodes:
         landed = (status == LANDED) & (before != LANDED)
         reward = np.zeros((n, len(self.agents)))
         if landed.any():
-            reward[landed] -= self._true_distance()[landed]
+            reward[landed] -= self.distances()[landed]
         hits = np.zeros((n, len(self.agents)), dtype=np.int64)
         for c in contacts:
             for j in (c.vehicle_a, c.vehicle_b):
@@ -219,7 +216,7 @@ class Episodes:
             reward -= self.collision_penalty * hits
             self.contacts_total += hits
         if self.dense:
-            dist = self._true_distance()
+            dist = self.distances()
             moving = (before == FALLING) | (before == PENDING)
             reward += np.where(moving, self.dense_weight * (self._distance - dist), 0.0)
             self._distance = dist

@@ -12,7 +12,7 @@ def plan_view(core, trial: int, size_px: int = 480) -> np.ndarray:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from fleet.guidance.observation import observe
+    from fleet.engine import held_fix
 
     state, params = core.state, core.params
     veh = state.vehicles
@@ -23,7 +23,7 @@ def plan_view(core, trial: int, size_px: int = 480) -> np.ndarray:
     tgt = params.target_m
     pos = veh.pos_m[trial]
     status = veh.status[trial]
-    fix = observe(state, params)[trial, :, 0:2] + tgt
+    fix = held_fix(state, params)[trial] + tgt
     has = veh.fixes[trial] > 0
     ax.scatter(tgt[:, 0], tgt[:, 1], marker="x", c="k", s=30, label="target")
     for code, colour, label in ((FALLING, "tab:blue", "falling"), (LANDED, "tab:green", "landed")):

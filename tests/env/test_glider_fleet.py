@@ -168,7 +168,9 @@ def test_global_state_holds_the_truth():
     off = truth.vehicles.pos_m[0] - env.params.target_m
     per = s[:-2].reshape(8, -1)
     assert np.allclose(per[:, 0:2], off, atol=1e-3)
-    assert np.allclose(per[:, 3:5][truth.vehicles.status[0] == 0], 0.2 / np.sqrt(1.0), atol=1e-6)
+    falling = truth.vehicles.status[0] == 0
+    assert falling.sum() >= 2  # gliders 0 and 1 (dropped at 0 and 60 s) are in the water at 100 s
+    assert np.allclose(per[:, 3:5][falling], 0.2, atol=1e-6)  # the commanded 0.2 m/s per axis, unsaturated
     assert np.allclose(s[-2:], truth.ship.pos_m[0], atol=1e-3)
 
 
