@@ -2,6 +2,29 @@
 
 Inputs are flat numpy arrays over all (trial, vehicle) pairs; nothing here
 reads files or imports pandas.
+
+Bias, spread and total error. :func:`placement_summary` reports three
+different things about the landing errors (ex, ey):
+
+* ``sigma_e_m`` is the study's sigma_E: the per-axis standard deviation of the
+  landing error with both axes pooled about their *common* mean (the standard
+  deviation of the concatenation of ex and ey), as the study computes it over
+  100 trials in a zero-mean sea. With zero-mean errors it is the spread; under
+  a biased sea it is not: a steady current that puts every lander 100 m east
+  (and none north) makes it about 50 m even if the landers are perfectly
+  repeatable.
+* ``bias_m`` is the size of the systematic offset, the hypot of the per-axis
+  mean errors ``bias_x_m`` and ``bias_y_m``.
+* ``spread_m`` is the per-axis scatter about each axis's *own* mean, pooled
+  over the two axes with 2n - 2 degrees of freedom; it is unaffected by bias.
+
+``radial_rmse_m`` (the RMS radial error, bias included; roughly
+sqrt(bias_m^2 + 2 spread_m^2)) is what a user of the landed position feels.
+
+Array metrics. :func:`array_score` scores one trial's array of landers
+against its design (spacing, separation, coverage, placement and knowledge
+errors) and :func:`array_summary` combines the per-trial scores into means
+with Student-t confidence intervals.
 """
 
 from __future__ import annotations
@@ -9,7 +32,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.special import chdtri
+from scipy.special import chdtri, stdtrit
 
 
 def _chi2_ppf(q: float, df: int) -> float:
@@ -72,7 +95,16 @@ def placement_summary(
     n = int(error_x.size)
     total = n if total is None else int(total)
     sx, sy = _std(error_x), _std(error_y)
+    # sigma_e_m is the study's sigma_E: the per-axis standard deviation of the
+    # landing error, both axes pooled about their common mean (np.std of the
+    # concatenation of ex and ey), as the study computes it over 100 trials
+    # with a zero-mean sea. Under a biased sea it mixes the bias into the
+    # figure; there ``spread_m`` is the spread and ``bias_m`` the bias.
     se, n_e = pooled_axis_sigma(error_x, error_y)
+    mean_x = float(np.mean(error_x)) if n else math.nan
+    mean_y = float(np.mean(error_y)) if n else math.nan
+    radial_rms = float(np.sqrt(np.mean(r * r))) if n else math.nan
+    spread = _axis_spread(error_x, error_y)
     return {
         "sigma_e_m": se,
         "sigma_e_ci95_m": list(sigma_ci(se, n_e)),
@@ -80,11 +112,309 @@ def placement_summary(
         "sigma_y_m": sy,
         "sigma_x_ci95_m": list(sigma_ci(sx, n)),
         "sigma_y_ci95_m": list(sigma_ci(sy, n)),
-        "mean_error_x_m": float(np.mean(error_x)) if n else math.nan,
-        "mean_error_y_m": float(np.mean(error_y)) if n else math.nan,
-        "radial_rms_m": float(np.sqrt(np.mean(r * r))) if n else math.nan,
+        "mean_error_x_m": mean_x,
+        "mean_error_y_m": mean_y,
+        "radial_rms_m": radial_rms,
         "cep50_m": float(np.quantile(r, 0.5)) if n else math.nan,
         "cep95_m": float(np.quantile(r, 0.95)) if n else math.nan,
         "p_within_tolerance": float(np.sum(r <= tolerance_m) / total) if total else math.nan,
         "tolerance_m": float(tolerance_m),
+        # honest spread: bias and scatter separated (see the module docstring)
+        "bias_x_m": mean_x,
+        "bias_y_m": mean_y,
+        "bias_m": float(math.hypot(mean_x, mean_y)) if n else math.nan,
+        "spread_m": spread,
+        # 2n - 2 degrees of freedom: sigma_ci(s, m) uses m - 1
+        "spread_ci95_m": list(sigma_ci(spread, 2 * n - 1)),
+        "radial_rmse_m": radial_rms,
     }
+
+
+def _axis_spread(error_x: np.ndarray, error_y: np.ndarray) -> float:
+    """Per-axis spread about each axis's own mean, pooled over the two axes.
+
+    sqrt((sum (ex - mean ex)^2 + sum (ey - mean ey)^2) / (2n - 2)); two means
+    are estimated, so 2n - 2 degrees of freedom. NaN with fewer than 2 samples.
+    """
+    ex = np.ravel(np.asarray(error_x, dtype=float))
+    ey = np.ravel(np.asarray(error_y, dtype=float))
+    n = ex.size
+    if n < 2:
+        return math.nan
+    ss = float(np.sum((ex - ex.mean()) ** 2) + np.sum((ey - ey.mean()) ** 2))
+    return math.sqrt(ss / (2 * n - 2))
+
+
+# --------------------------------------------------------------------------
+# Array metrics: one trial's array of landers against its design
+# --------------------------------------------------------------------------
+
+#: Design neighbours: targets at most this multiple of the design spacing apart.
+NEIGHBOUR_FACTOR = 1.01
+
+#: Radial Gauss-Legendre nodes per radial piece in :func:`_coverage_fraction`.
+COVERAGE_RINGS = 12
+
+
+def _as_points(a: np.ndarray | None, k: int, name: str) -> np.ndarray:
+    arr = np.asarray(a, dtype=float)
+    if arr.shape != (k, 2):
+        raise ValueError(f"{name} must have shape ({k}, 2), got {arr.shape}")
+    return arr
+
+
+def _pair_distances(p: np.ndarray) -> np.ndarray:
+    """(k, k) matrix of Euclidean distances between the rows of p."""
+    d = p[:, None, :] - p[None, :, :]
+    return np.sqrt(np.sum(d * d, axis=-1))
+
+
+def _circle_crossings(rho: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Angles where the circles of radius ``rho`` about the origin cross other circles.
+
+    ``rho``: (R,) ring radii; ``centres``: (C, 2) centres (relative to the ring
+    centre), ``radii``: (C,). Returns (R, 2C) angles in [0, 2 pi), NaN where a
+    pair of circles does not cross (disjoint, nested or concentric).
+    """
+    d = np.hypot(centres[:, 0], centres[:, 1])[None, :]
+    phi = np.arctan2(centres[:, 1], centres[:, 0])[None, :]
+    r = radii[None, :]
+    rr = rho[:, None]
+    cross = (d > np.abs(rr - r)) & (d < rr + r) & (d > 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cos_a = (rr * rr + d * d - r * r) / (2.0 * rr * d)
+    alpha = np.arccos(np.clip(cos_a, -1.0, 1.0))
+    ang = np.concatenate([phi - alpha, phi + alpha], axis=1) % (2.0 * np.pi)
+    return np.where(np.concatenate([cross, cross], axis=1), ang, np.nan)
+
+
+def _radial_nodes(disc_r: float, d: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights for the integral over rho in [0, disc_r] of f(rho) rho.
+
+    [0, disc_r] is cut at the critical radii |d - r| and d + r where the ring
+    starts or stops crossing one of the circles (centre distance d, radius r);
+    between them the angular measure f is smooth. Each piece [a, b] gets
+    ``COVERAGE_RINGS`` Gauss-Legendre nodes in s after rho = a + (b - a)(1 -
+    cos(pi s)) / 2, which turns the square-root behaviour of f at the ends of
+    a piece into a smooth one.
+    """
+    crit = np.concatenate([np.abs(d - r), d + r])
+    crit = crit[(crit > 0.0) & (crit < disc_r)]
+    edges = np.unique(np.concatenate([[0.0, disc_r], crit]))
+    x, w = np.polynomial.legendre.leggauss(COVERAGE_RINGS)
+    s = 0.5 * (x + 1.0)
+    a = edges[:-1, None]
+    h = np.diff(edges)[:, None]
+    rho = a + 0.5 * h * (1.0 - np.cos(np.pi * s))
+    w_rho = 0.5 * w * (0.5 * h * np.pi * np.sin(np.pi * s)) * rho
+    return rho.ravel(), w_rho.ravel()
+
+
+def _coverage_fraction(
+    targets: np.ndarray, landed: np.ndarray, disc_r: float, cover_r: float
+) -> float:
+    """Fraction of the union of design discs within ``cover_r`` of a landed body.
+
+    Area of the union = sum over discs i of the integral over disc i of
+    1 / (number of design discs containing the point), so overlaps count once;
+    the covered area is the same integral of covered(point) / count(point).
+
+    Each disc is integrated in polar coordinates about its own target. The
+    angular integral on each ring is *exact*: the ring is cut at every angle
+    where it crosses the boundary of another design disc or of a landed body's
+    coverage disc, the integrand is constant on each piece and is evaluated at
+    the piece's midpoint. The radial integral is piecewise Gauss-Legendre
+    (:func:`_radial_nodes`), cut at the radii where the crossing pattern
+    changes. Ring radii, cut radii and piece lengths are all distances or
+    angles between bodies, so the result does not depend on the orientation,
+    position or labelling of the array (only rounding, about 1e-12). Against
+    the exact area ratio the quadrature is good to about 1e-6 or better
+    (coincident and tangent circles included), and an array whose every disc
+    is fully covered scores exactly 1.
+    """
+    k = targets.shape[0]
+    if k == 0 or not disc_r > 0.0:
+        return math.nan
+    two_pi = 2.0 * np.pi
+    total = 0.0
+    covered = 0.0
+    for i in range(k):
+        t_rel = np.delete(targets, i, axis=0) - targets[i]
+        t_rel = t_rel[np.hypot(t_rel[:, 0], t_rel[:, 1]) < 2.0 * disc_r]
+        l_rel = landed - targets[i]
+        l_rel = l_rel[np.hypot(l_rel[:, 0], l_rel[:, 1]) < disc_r + cover_r]
+        centres = np.concatenate([t_rel, l_rel])
+        radii = np.concatenate([np.full(len(t_rel), disc_r), np.full(len(l_rel), cover_r)])
+        rho, w_rho = _radial_nodes(disc_r, np.hypot(centres[:, 0], centres[:, 1]), radii)
+        ang = _circle_crossings(rho, centres, radii)  # (R, 2C)
+        # pieces of each ring: [first, sorted crossings..., first + 2 pi]; rows
+        # without crossings get first = 0 and one piece of 2 pi; unused (NaN)
+        # slots become empty pieces at the end
+        first = np.min(np.where(np.isnan(ang), np.inf, ang), axis=1, initial=np.inf)
+        first = np.where(np.isinf(first), 0.0, first)
+        filled = np.where(np.isnan(ang), (first + two_pi)[:, None], ang)
+        cuts = np.concatenate(
+            [first[:, None], np.sort(filled, axis=1), (first + two_pi)[:, None]], axis=1
+        )
+        length = np.diff(cuts, axis=1)  # (R, 2C + 1)
+        mid = 0.5 * (cuts[:, 1:] + cuts[:, :-1])
+        px = rho[:, None] * np.cos(mid)
+        py = rho[:, None] * np.sin(mid)
+        count = np.ones_like(px)
+        for c in t_rel:
+            count += np.hypot(px - c[0], py - c[1]) <= disc_r
+        cov = np.zeros(px.shape, dtype=bool)
+        for c in l_rel:
+            cov |= np.hypot(px - c[0], py - c[1]) <= cover_r
+        weight = length / count * w_rho[:, None]
+        total += float(np.sum(weight))
+        covered += float(np.sum(np.where(cov, weight, 0.0)))
+    return covered / total if total > 0.0 else math.nan
+
+
+def array_score(
+    target_m: np.ndarray,
+    landed_m: np.ndarray,
+    design_spacing_m: float,
+    min_separation_m: float,
+    estimate_m: np.ndarray | None = None,
+    coverage_radius_m: float | None = None,
+) -> dict[str, float]:
+    """Score one trial's array of k landers against its design (metres).
+
+    ``target_m``, ``landed_m`` and ``estimate_m`` are (k, 2) arrays of
+    (x east, y north); row i of each refers to the same lander. A row of
+    ``landed_m`` with any non-finite coordinate (NaN: the lander did not land)
+    is dropped from every metric: it contributes no placement error, every
+    pair it belongs to is skipped (neighbour spacing and separation), it
+    covers nothing (its design disc still counts in the design area, so a
+    missing lander lowers coverage) and it has no knowledge error. Rows of
+    ``estimate_m`` that are not finite are dropped from ``knowledge_rmse_m``.
+
+    Keys (NaN where undefined):
+
+    * ``placement_rmse_m``: sqrt(mean |landed - target|^2) over landed rows.
+    * ``neighbour_spacing_rmse_m``: over design-neighbour pairs i < j (design
+      distance <= 1.01 ``design_spacing_m``) with both landed, the RMS of
+      (landed distance - design distance).
+    * ``spacing_cv``: standard deviation (ddof=0) of the landed distances of
+      those pairs over ``design_spacing_m``; NaN with fewer than 2 pairs.
+    * ``neighbour_pairs``: number of those pairs.
+    * ``min_separation_violations``: pairs of landed bodies (any pair) closer
+      than ``min_separation_m``.
+    * ``coverage_fraction``: the design area is the union of discs of radius
+      ``design_spacing_m / 2`` about the targets; the fraction of it within
+      ``coverage_radius_m`` (default ``design_spacing_m / 2``) of a landed
+      body. See :func:`_coverage_fraction` for the (rotation-exact) quadrature.
+    * ``knowledge_rmse_m``: sqrt(mean |estimate - landed|^2) over landed rows
+      with a finite estimate; NaN without ``estimate_m``.
+
+    The spacing, separation and coverage metrics depend only on the array's
+    relative geometry: they are invariant to relabelling the landers and to
+    rotating and translating targets and landed positions together.
+    """
+    target = np.asarray(target_m, dtype=float)
+    if target.ndim != 2 or target.shape[1] != 2:
+        raise ValueError(f"target_m must have shape (k, 2), got {target.shape}")
+    k = target.shape[0]
+    landed = _as_points(landed_m, k, "landed_m")
+    spacing = float(design_spacing_m)
+    cover_r = 0.5 * spacing if coverage_radius_m is None else float(coverage_radius_m)
+    ok = np.all(np.isfinite(landed), axis=1)
+    nan = math.nan
+
+    err = landed[ok] - target[ok]
+    placement = float(np.sqrt(np.mean(np.sum(err * err, axis=1)))) if ok.any() else nan
+
+    iu, ju = np.triu_indices(k, 1)
+    design_d = _pair_distances(target)[iu, ju]
+    landed_d = _pair_distances(np.where(ok[:, None], landed, 0.0))[iu, ju]
+    both = ok[iu] & ok[ju]
+    nb = both & (design_d <= NEIGHBOUR_FACTOR * spacing)
+    n_pairs = int(np.sum(nb))
+    dd = landed_d[nb] - design_d[nb]
+    spacing_rmse = float(np.sqrt(np.mean(dd * dd))) if n_pairs else nan
+    spacing_cv = float(np.std(landed_d[nb]) / spacing) if n_pairs >= 2 else nan
+    violations = int(np.sum(both & (landed_d < float(min_separation_m))))
+
+    coverage = _coverage_fraction(target, landed[ok], 0.5 * spacing, cover_r)
+
+    knowledge = nan
+    if estimate_m is not None:
+        est = _as_points(estimate_m, k, "estimate_m")
+        use = ok & np.all(np.isfinite(est), axis=1)
+        if use.any():
+            de = est[use] - landed[use]
+            knowledge = float(np.sqrt(np.mean(np.sum(de * de, axis=1))))
+
+    return {
+        "placement_rmse_m": placement,
+        "neighbour_spacing_rmse_m": spacing_rmse,
+        "spacing_cv": spacing_cv,
+        "neighbour_pairs": float(n_pairs),
+        "min_separation_violations": float(violations),
+        "coverage_fraction": coverage,
+        "knowledge_rmse_m": knowledge,
+    }
+
+
+def _ci_key(key: str) -> str:
+    return f"{key[:-2]}_ci95_m" if key.endswith("_m") else f"{key}_ci95"
+
+
+def mean_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, tuple[float, float]]:
+    """Mean of the finite values and its Student-t interval: (mean, (lo, hi)).
+
+    mean +- t_{(1+level)/2, n-1} s / sqrt(n) with s the ddof=1 standard
+    deviation; NaN mean without finite values, NaN interval with fewer than 2.
+    """
+    v = np.asarray(values, dtype=float).ravel()
+    v = v[np.isfinite(v)]
+    n = v.size
+    if n == 0:
+        return math.nan, (math.nan, math.nan)
+    m = float(np.mean(v))
+    if n < 2:
+        return m, (math.nan, math.nan)
+    half = float(stdtrit(n - 1, 0.5 + level / 2.0)) * float(np.std(v, ddof=1)) / math.sqrt(n)
+    return m, (m - half, m + half)
+
+
+def array_summary(scores: list[dict]) -> dict:
+    """Combine per-trial :func:`array_score` dicts into means and 95 % intervals.
+
+    For every key (in order of first appearance): ``<key>`` is the mean over
+    the trials where it is finite and its Student-t 95 % interval is a 2-list
+    under ``<stem>_ci95_m`` for keys ``<stem>_m`` and ``<key>_ci95`` otherwise
+    (NaN with fewer than 2 finite values). ``array_trials`` counts the trials.
+    """
+    keys: list[str] = []
+    for s in scores:
+        keys.extend(key for key in s if key not in keys)
+    out: dict = {}
+    for key in keys:
+        vals = np.array([float(s.get(key, math.nan)) for s in scores], dtype=float)
+        m, ci = mean_ci(vals)
+        out[key] = m
+        out[_ci_key(key)] = list(ci)
+    out["array_trials"] = len(scores)
+    return out
+
+
+def wilson(k: int, m: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion k / m (95 % by default): never outside [0, 1], sound at k = 0 or m."""
+    if m == 0:
+        return (math.nan, math.nan)
+    p = k / m
+    centre = (p + z * z / (2 * m)) / (1 + z * z / m)
+    half = z * math.sqrt(p * (1 - p) / m + z * z / (4 * m * m)) / (1 + z * z / m)
+    lo = 0.0 if k == 0 else max(0.0, centre - half)
+    hi = 1.0 if k == m else min(1.0, centre + half)
+    return (lo, hi)
+
+
+def poisson_ci(k: int, level: float = 0.95) -> tuple[float, float]:
+    """Exact (Garwood) interval of a Poisson mean from a count k: chi-square quantiles of 2k and 2k + 2."""
+    a = (1.0 - level) / 2.0
+    lo = 0.0 if k == 0 else _chi2_ppf(a, 2 * k) / 2.0
+    return (lo, _chi2_ppf(1.0 - a, 2 * k + 2) / 2.0)
