@@ -10,16 +10,20 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from fleet.scenario.migrate import SchemaMigrationWarning, migrate_scenario, renamed
+from fleet.scenario.compose import Composed, overlay, read_composed
+from fleet.scenario.migrate import SchemaMigrationWarning, renamed
 from fleet.scenario.schema import FILE_MARK, SCHEMA_VERSION, Scenario
-from fleet.scenario.yamlio import InputError, apply_overrides, locate, read_yaml
+from fleet.scenario.yamlio import InputError, apply_overrides, locate
 
 __all__ = [
     "SCHEMA_VERSION",
+    "Composed",
     "InputError",
     "Scenario",
     "SchemaMigrationWarning",
     "load_scenario",
+    "overlay",
+    "read_composed",
     "validate_data",
     "scenario_content",
     "scenario_sha256",
@@ -38,8 +42,14 @@ def format_validation_error(
     source: str,
     lines: dict[tuple, int],
     overridden: set[tuple] = frozenset(),
+    files: dict[tuple, str] | None = None,
 ) -> InputError:
-    """Turn pydantic's first error into a one-line :class:`InputError`."""
+    """Turn pydantic's first error into a one-line :class:`InputError`.
+
+    ``files`` (key path -> the file that defined it, from :func:`read_composed`):
+    the error names the file of the deepest existing prefix of its location,
+    with that file's line; without it, ``source``.
+    """
     errors = exc.errors(include_url=False)
     err = errors[0]
     loc = tuple(err["loc"])
@@ -57,7 +67,16 @@ def format_validation_error(
         msg += " (from --set)"
     if len(errors) > 1:
         msg += f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})"
-    return InputError(source, locate(loc, lines), field, msg)
+    return InputError(_source(loc, files, source), locate(loc, lines), field, msg)
+
+
+def _source(loc: tuple, files: dict[tuple, str] | None, default: str) -> str:
+    """The file that defined the deepest existing prefix of ``loc`` (else ``default``)."""
+    if files:
+        for n in range(len(loc), -1, -1):
+            if loc[:n] in files:
+                return files[loc[:n]]
+    return default
 
 
 def validate_data(
@@ -67,10 +86,13 @@ def validate_data(
     lines: dict[tuple, int] | None = None,
     overridden: set[tuple] = frozenset(),
     base_dir: str | Path | None = None,
+    files: dict[tuple, str] | None = None,
 ) -> Any:
     """Validate plain data into ``model``; raise a one-line InputError.
 
     ``base_dir``: where relative file paths in the data are resolved from.
+    ``files``: key path -> the file that defined it (a composed scenario,
+    :func:`read_composed`); errors then name that file and its line.
     """
     lines = lines or {(): 1}
     if not isinstance(data, dict):
@@ -78,13 +100,14 @@ def validate_data(
     try:
         out = model.model_validate(data, context={"base_dir": base_dir})
     except ValidationError as exc:
-        raise format_validation_error(exc, source, lines, overridden) from None
+        raise format_validation_error(exc, source, lines, overridden, files) from None
     if isinstance(out, Scenario):
         problem = time_step_problem(out)
         if problem is not None:
             loc = ("time", "dt_s")
             suffix = " (from --set)" if any(loc[: len(p)] == p for p in overridden) else ""
-            raise InputError(source, locate(loc, lines), "time.dt_s", problem + suffix)
+            raise InputError(_source(loc, files, source), locate(loc, lines), "time.dt_s",
+                             problem + suffix)
     return out
 
 
@@ -120,15 +143,17 @@ def load_scenario(
 ) -> Scenario:
     """Read, override and validate a scenario file.
 
+    The file's ``base`` chain is followed (:func:`read_composed`); errors name
+    the file of the chain that defined the failing field, and its line.
     ``overrides`` is a list of ``"dotted.path=value"`` strings (values parsed as
     YAML scalars) or a dict of dotted paths to values; they are applied before
     validation. Raises :class:`InputError` (one line: ``FILE:LINE: field: msg``).
     """
     source = str(path)
-    data, lines = read_yaml(path)
-    data, lines = migrate_scenario(data, lines, source)
-    data, touched = apply_overrides(data, overrides, source)
-    return validate_data(Scenario, data, source, lines, touched, base_dir=Path(path).parent)
+    composed = read_composed(path)
+    data, touched = apply_overrides(composed.data, overrides, source)
+    return validate_data(Scenario, data, source, composed.lines, touched,
+                         base_dir=Path(path).parent, files=composed.files)  # fmt: skip
 
 
 def _names_a_file(info) -> bool:
