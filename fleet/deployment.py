@@ -62,19 +62,27 @@ def ship_position(track_m: np.ndarray, track_s: np.ndarray, t_s: float) -> np.nd
 
 
 def build_plan(scenario: Scenario) -> Plan:
+    """The drop plan. With ``per_target`` N, vehicles N k .. N k + N - 1 share target k and drop together,
+    on a circle of ``per_target_spread_m`` around the release point; ``adaptive`` releases start
+    over the target (the ship moves them per trial as it learns the drift: fleet.tracking)."""
     d = scenario.deployment
     n = scenario.vehicles_per_trial
-    targets = target_layout(scenario, n)
+    per = d.per_target
+    targets = target_layout(scenario, n // per)
     if d.order == "reverse":
         targets = targets[::-1].copy()
-    drop = d.drop_interval_s * np.arange(n, dtype=float)
+    targets = np.repeat(targets, per, axis=0)
+    drop = d.drop_interval_s * (np.arange(n) // per).astype(float)
     track_m, track_s = ship_track(scenario)
-    if d.release == "over_target":
+    if d.release in ("over_target", "adaptive"):
         release = targets.copy()
     elif d.release == "aim_point":
         release = targets + np.asarray(d.aim_offset_m, dtype=float)
     else:
         release = np.array([ship_position(track_m, track_s, t) for t in drop])
+    if per > 1:
+        angle = 2.0 * np.pi * (np.arange(n) % per) / per
+        release = release + d.per_target_spread_m * np.column_stack([np.cos(angle), np.sin(angle)])
     return Plan(targets, release, drop, track_m, track_s)
 
 

@@ -49,6 +49,7 @@ from fleet.state import (
 )
 from fleet.state import held_fix as _held_fix
 from fleet.state import zeros as state_zeros
+from fleet.tracking import ShipTracker
 
 #: Candidate rows a rollout buffers before the narrow phase decides them (per vehicle, at least).
 ROLLOUT_CANDIDATES = 64
@@ -329,7 +330,8 @@ def rollout(params: Params, trials: int, streams: Streams, sink: Sink | None = N
     """
     state = initial_state(params, trials, streams)
     driver = Driver(params, trials, policy)
-    stepped = sink is not None or driver.active
+    tracker = ShipTracker(params, trials)
+    stepped = sink is not None or driver.active or tracker.active
     kern = state.kernel
     judge = params.new_judge()
     cand = Candidates.empty(max(8192, ROLLOUT_CANDIDATES * params.vehicles) if judge else 1, params.vehicles)
@@ -341,10 +343,14 @@ def rollout(params: Params, trials: int, streams: Streams, sink: Sink | None = N
     contacts: list[Contact] = []
     k = 0
     while k < params.max_steps:
+        if tracker.active:
+            tracker.before(replace(state, step=k), params)
         cmd = driver(replace(state, step=k), params) if driver.active else None
         k = _advance(k, k + 1 if stepped else params.max_steps, params, kern, cand, streams, cmd,
                      stop_on_contact)  # fmt: skip
         now = replace(state, step=k)
+        if tracker.active:
+            tracker.after(now, params)
         if sink is not None:
             sink.record(k * params.dt_s, ids, now, rows)
         down = done(now)
@@ -353,7 +359,8 @@ def rollout(params: Params, trials: int, streams: Streams, sink: Sink | None = N
             contacts += _contacts(params, now, cand, judge, streams.collision, first_trial)
         if down:
             break
-    state = replace(state, step=k, contacts=tuple(contacts))
+    state = replace(state, step=k, contacts=tuple(contacts), release_m=tracker.release_m,
+                    estimate_m=tracker.estimate_m)  # fmt: skip
     _time_out(state, params.max_steps, params)
     return state
 
@@ -423,7 +430,8 @@ def _concat(states: list[FleetState]) -> FleetState:
 
     kernel = join([s.kernel for s in states])
     contacts = tuple(c for s in states for c in s.contacts)
-    return replace(states[0], step=max(s.step for s in states), kernel=kernel, contacts=contacts, touching={})
+    return replace(states[0], step=max(s.step for s in states), kernel=kernel, contacts=contacts, touching={},
+                   release_m=join([s.release_m for s in states]), estimate_m=join([s.estimate_m for s in states]))  # fmt: skip
 
 
 __all__ = ["FleetState", "Params", "Sink", "StepEvents", "Streams", "advance_in_place", "build_params", "copy_record",

@@ -8,15 +8,17 @@ from __future__ import annotations
 import json
 import math
 import os
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fleet.operations import kept_mask, operations_summary, simultaneous_summary
 from fleet.params import Params
 from fleet.scenario import Scenario, scenario_sha256
-from fleet.scoring import placement_summary
+from fleet.scoring import array_score, array_summary, mean_ci, placement_summary, sigma_ci, wilson
 from fleet.state import LANDED, FleetState
 
 if TYPE_CHECKING:
@@ -28,6 +30,7 @@ LANDING_COLUMNS = (
     "impact_speed_mps", "fixes", "mean_fix_interval_s", "max_fix_interval_s", "mean_fix_age_s",
     "seafloor_depth_m", "rest_depth_m", "altitude_at_landing_m", "slope_deg", "tilt_deg", "upright", "legs_deployed", "impact_energy_j",
     "replies_lost", "replies_garbled", "collided", "damaged", "landed",
+    "release_x_m", "release_y_m", "estimate_x_m", "estimate_y_m", "knowledge_error_m", "kept",
 )  # fmt: skip
 COLLISION_COLUMNS = ("time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged", "obstacle")
 
@@ -76,7 +79,22 @@ class Results:
             trial, a, b = np.array([(c.trial, c.vehicle_a, c.vehicle_b) for c in self.state.contacts]).T
             hit[trial, a] = True
             hit[trial[b >= 0], b[b >= 0]] = True  # b = -1: an obstacle
+        n, v = s.depth_m.shape
+        release = self.state.release_m
+        if release is None:
+            release = np.broadcast_to(self.params.kernel.vehicles["release_m"], (n, v, 2))
+        estimate = self.state.estimate_m
+        if estimate is None:
+            estimate = np.full((n, v, 2), np.nan)
+        error = np.hypot(*(s.pos_m - self.params.target_m).transpose(2, 0, 1))
+        with np.errstate(invalid="ignore"):
+            knowledge = np.where(landed, np.hypot(*(estimate - s.pos_m).transpose(2, 0, 1)), np.nan)
         return {
+            "release_m": release,
+            "estimate_m": estimate,
+            "knowledge_error_m": knowledge,
+            "error_m": error,
+            "kept": kept_mask(error, landed, self.scenario.deployment.per_target),
             "seafloor_depth_m": np.where(landed, s.floor_depth_m, np.nan),
             "rest_depth_m": np.where(landed, s.depth_m, np.nan),
             "altitude_at_landing_m": np.where(landed, s.floor_depth_m - s.depth_m, np.nan),
@@ -138,6 +156,12 @@ class Results:
                     "collided": pv["collided"].ravel(),
                     "damaged": (s.damaged > 0).ravel(),
                     "landed": (s.status == LANDED).ravel(),
+                    "release_x_m": pv["release_m"][..., 0].ravel(),
+                    "release_y_m": pv["release_m"][..., 1].ravel(),
+                    "estimate_x_m": pv["estimate_m"][..., 0].ravel(),
+                    "estimate_y_m": pv["estimate_m"][..., 1].ravel(),
+                    "knowledge_error_m": pv["knowledge_error_m"].ravel(),
+                    "kept": pv["kept"].ravel(),
                 }
             )
         return self._landings
@@ -160,18 +184,38 @@ class Results:
             from fleet import __version__
 
             s = self.state.vehicles
+            sc = self.scenario
             n, v = s.array.shape
             landed = s.status == LANDED
-            err = (s.pos_m - self.params.target_m)[landed]  # error from each target
+            pv = self._per_vehicle()
+            kept = pv["kept"]
+            err = (s.pos_m - self.params.target_m)[landed & kept]  # error from each target (the kept bodies)
             out: dict[str, Any] = {
-                "scenario": self.scenario.name,
+                "scenario": sc.name,
                 "trials": n,
                 "vehicles_per_trial": v,
                 "landed": int(landed.sum()),
                 "not_landed": int((~landed).sum()),
             }
-            out.update(placement_summary(err[:, 0], err[:, 1], self.scenario.scoring.tolerance_m, landed.size))
-            pv = self._per_vehicle()
+            out.update(placement_summary(err[:, 0], err[:, 1], sc.scoring.tolerance_m, int(kept.sum())))
+            out.update(self._knowledge(landed & kept, pv))
+            out.update(self._array(landed, kept, pv))
+            if sc.deployment.per_target > 1:
+                all_err = (s.pos_m - self.params.target_m)[landed]
+                spread = placement_summary(all_err[:, 0], all_err[:, 1], sc.scoring.tolerance_m)["spread_m"]
+                out["simultaneous"] = simultaneous_summary(pv["error_m"], landed, kept, sc.deployment.per_target,
+                                                           sc.scoring.tolerance_m, spread)  # fmt: skip
+            error, drops = pv["error_m"], np.asarray(pv["drop_time_s"])
+            inside = landed & kept
+            for r in sc.scoring.report_radii_m:
+                k = int((inside & (error <= r)).sum())
+                out[f"p_within_{r:g}m"] = k / int(kept.sum())
+                out[f"p_within_{r:g}m_ci95"] = list(wilson(k, int(kept.sum())))
+            out["operations"] = operations_summary(sc, error, landed, s.landing_time_s, drops, kept)
+            out["operations_by_radius"] = {f"{r:g}": operations_summary(sc, error, landed, s.landing_time_s, drops,
+                                                                        kept, tolerance_m=r)
+                                           for r in sc.scoring.report_radii_m}  # fmt: skip
+            out["error_by_drop_m"], out["error_drop_halves_m"] = _by_drop(error, inside, sc.deployment.per_target)
             interval = pv["mean_fix_interval_s"]
             out["mean_descent_time_s"] = _mean(pv["descent_time_s"][landed])
             out["mean_impact_speed_mps"] = _mean(s.impact_speed_mps[landed])
@@ -210,6 +254,39 @@ class Results:
             self._summary = out
         return self._summary
 
+    def _knowledge(self, mask: np.ndarray, pv: dict) -> dict[str, Any]:
+        """The ship's knowledge error (estimate minus truth) of tracked landings: RMS radial, with its interval."""
+        k = pv["knowledge_error_m"][mask]
+        k = k[np.isfinite(k)]
+        if not k.size:
+            return {"knowledge_rmse_m": math.nan, "knowledge_rmse_ci95_m": [math.nan, math.nan],
+                    "survey_s_saved_per_lander": 0.0}  # fmt: skip
+        rms = float(np.sqrt(np.mean(k * k)))
+        # per axis RMS about zero with 2 k squared terms: the chi-square interval with 2 k degrees of freedom
+        lo, hi = sigma_ci(rms / math.sqrt(2.0), 2 * k.size + 1)
+        return {"knowledge_rmse_m": rms, "knowledge_rmse_ci95_m": [lo * math.sqrt(2.0), hi * math.sqrt(2.0)],
+                "survey_s_saved_per_lander": float(self.scenario.operations.survey_s)}  # fmt: skip
+
+    def _array(self, landed: np.ndarray, kept: np.ndarray, pv: dict) -> dict[str, Any]:
+        """Array spacing scores per trial (fleet.scoring.array_score), then their means with intervals."""
+        sc = self.scenario
+        targets = sc.deployment.targets
+        n_targets = sc.vehicles_per_trial // sc.deployment.per_target
+        if n_targets < 2 or targets.layout == "point":
+            return {}
+        s = self.state.vehicles
+        per = sc.deployment.per_target
+        target = self.params.target_m[::per]
+        pos = np.where((landed & kept)[..., None], s.pos_m, 0.0).reshape(s.pos_m.shape[0], n_targets, per, 2).sum(axis=2)
+        got = (landed & kept).reshape(-1, n_targets, per).any(axis=2)
+        pos = np.where(got[..., None], pos, np.nan)
+        est = np.where(kept[..., None], pv["estimate_m"], 0.0).reshape(pos.shape[0], n_targets, per, 2).sum(axis=2)
+        tracked = self.state.estimate_m is not None
+        scores = [array_score(target, pos[i], targets.spacing_m, sc.scoring.min_separation_m,
+                              estimate_m=est[i] if tracked else None, coverage_radius_m=sc.scoring.coverage_radius_m)
+                  for i in range(pos.shape[0])]  # fmt: skip
+        return {"array": array_summary(scores)}
+
     def write(self, out_dir: str | Path) -> dict[str, Path]:
         """Write ``summary.json``, ``landings.parquet``, ``events.parquet`` (contacts) and, for logged trials,
         ``log_trajectories.parquet`` and ``log_events.parquet``, each atomically."""
@@ -228,6 +305,28 @@ class Results:
         paths["summary"] = out / "summary.json"
         write_json(paths["summary"], self.summary)
         return paths
+
+
+def _by_drop(error_m: np.ndarray, inside: np.ndarray, per_target: int) -> tuple[list[list[float]], dict]:
+    """Per target in drop order: [mean landing error of its kept body, 95 % interval low, high] (m); and the
+    same of each trial's mean over the first and the second half of the row (adaptive aiming's test)."""
+    n, v = error_m.shape
+    err = np.where(inside, error_m, 0.0).reshape(n, v // per_target, per_target).sum(axis=2)
+    got = inside.reshape(n, v // per_target, per_target).any(axis=2)
+    err = np.where(got, err, np.nan)
+    rows = []
+    for k in range(err.shape[1]):
+        m, (lo, hi) = mean_ci(err[:, k])
+        rows.append([m, lo, hi])
+    half = err.shape[1] // 2
+    halves = {}
+    if half >= 1:
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a trial with no landing in a half
+            for name, part in (("first", err[:, :half]), ("second", err[:, half:])):
+                m, (lo, hi) = mean_ci(np.nanmean(part, axis=1))
+                halves[name] = [m, lo, hi]
+    return rows, halves
 
 
 def _mean(x: np.ndarray) -> float:

@@ -171,6 +171,10 @@ class FleetState:
     kernel: Kernel
     contacts: tuple = ()
     touching: dict = field(default_factory=dict)
+    #: (n, v, 2) each body's release point as dropped (adaptive releases move it per trial), or None: the plan's
+    release_m: Any = None
+    #: (n, v, 2) the ship's estimate of where each body landed (``deployment.tracking``; NaN if not landed), or None
+    estimate_m: Any = None
 
     @property
     def vehicles(self) -> Fields:

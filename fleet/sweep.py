@@ -32,7 +32,8 @@ from typing import Any
 
 from fleet._kernel_cache import source_digest
 from fleet.scenario import Scenario, SchemaMigrationWarning, scenario_content, validate_data
-from fleet.scenario.migrate import migrate_path, migrate_scenario
+from fleet.scenario.compose import read_composed
+from fleet.scenario.migrate import migrate_path
 from fleet.scenario.sweep_schema import Sweep
 from fleet.scenario.yamlio import InputError, apply_overrides, read_yaml
 
@@ -81,36 +82,56 @@ def cell_key(scenario: Scenario, trials: int, seed: int) -> str:
 
 
 def build_cells(sweep: Sweep, sweep_path: str | Path) -> list[Cell]:
-    """Every cell's validated scenario. Errors name the base file and the cell."""
+    """Every cell's validated scenario. Errors name the sweep file and the cell.
+
+    The base scenario may have its own ``base`` chain (:func:`read_composed`).
+    An error in a field the sweep does not set also names the file of the
+    chain that defined it, and its line: ``(defined at FILE:LINE)``.
+    """
     base_path = (Path(sweep_path).parent / sweep.base).resolve()
-    base_data, base_lines = read_yaml(base_path)
-    base_data, base_lines = migrate_scenario(base_data, base_lines, str(base_path))
-    base_data, _ = apply_overrides(base_data, dict(sweep.set), str(base_path))
+    composed = read_composed(base_path)
+    base_data, fixed = apply_overrides(composed.data, dict(sweep.set), str(base_path))
     cells = []
     for i, values in enumerate(sweep.cells()):
         data, touched = apply_overrides(base_data, values, str(base_path))
         data["trials"] = sweep.trials
         data["seed"] = sweep.seed
         try:
-            sc = validate_data(Scenario, data, str(base_path), base_lines, touched, base_dir=base_path.parent)
+            sc = validate_data(Scenario, data, str(base_path), composed.lines, touched,
+                               base_dir=base_path.parent, files=composed.files)  # fmt: skip
         except InputError as err:
+            swept = {*fixed, *touched, ("trials",), ("seed",)}
+            loc = tuple(err.field.split("."))
+            where = ""
+            if err.line is not None and not any(loc[: len(p)] == p for p in swept):
+                where = f" (defined at {err.source}:{err.line})"
             raise InputError(
-                str(sweep_path), None, err.field, f"{err.message} in cell {i} {values}"
+                str(sweep_path), None, err.field, f"{err.message} in cell {i} {values}{where}"
             ) from None
         cells.append(Cell(i, values, sc, cell_key(sc, sweep.trials, sweep.seed)))
     return cells
 
 
-def _run_chunk(items: list[tuple[str, dict]]) -> list[tuple[str, dict]]:
-    """Worker entry point: run cells given as (key, scenario data)."""
+def _run_chunk(items: list[tuple[str, dict, int]]) -> list[tuple[str, dict]]:
+    """Worker entry point: run cells given as (key, scenario data, landings to sample).
+
+    With a sample, the summary gains ``landing_sample_m``: the landing errors
+    (east, north) of the first kept landings in trial order, for plots.
+    """
     from fleet import engine
     from fleet.results import Results
 
     out = []
-    for key, data in items:
+    for key, data, sample in items:
         sc = Scenario.model_validate(data)
         params, state = engine.run(sc, workers=1)
-        out.append((key, Results(sc, params, state, sc.seed).summary))
+        res = Results(sc, params, state, sc.seed)
+        summary = dict(res.summary)
+        if sample:
+            land = res.landings
+            land = land[land["landed"] & land["kept"]].head(sample)
+            summary["landing_sample_m"] = land[["error_x_m", "error_y_m"]].to_numpy().round(3).tolist()
+        out.append((key, summary))
     return out
 
 
@@ -156,9 +177,18 @@ def run_sweep(
 ) -> Path:
     """Run (or resume) every cell; write ``out_dir/results.parquet``; return its path."""
     out = Path(out_dir)
-    cell_dir = out / "cells"
-    cell_dir.mkdir(parents=True, exist_ok=True)
     cells = build_cells(sweep, sweep_path)
+    summaries = run_cells(cells, out / "cells", workers, scheduler, progress)
+    return _write_table(sweep, cells, summaries, out / "results.parquet")
+
+
+def run_cells(cells: list[Cell], cell_dir: Path, workers: int = 1, scheduler: str | None = None,
+              progress: Callable[[int, int], None] | None = None, sample: int = 0) -> list[dict]:  # fmt: skip
+    """Run the cells whose ``cell_dir/<id>.json`` is missing (each written atomically as it finishes);
+    return every cell's summary, in order. Shared by sweeps and trades."""
+    from fleet.results import write_json
+
+    cell_dir.mkdir(parents=True, exist_ok=True)
     pending = [c for c in cells if not (cell_dir / f"{c.key}.json").exists()]
     done = len(cells) - len(pending)
     if progress is not None:
@@ -166,14 +196,12 @@ def run_sweep(
 
     def save(key: str, summary: dict) -> None:
         nonlocal done
-        from fleet.results import write_json
-
         write_json(cell_dir / f"{key}.json", summary)
         done += 1
         if progress is not None:
             progress(done, len(cells))
 
-    items = [(c.key, c.scenario.model_dump(mode="json")) for c in pending]
+    items = [(c.key, c.scenario.model_dump(mode="json"), sample) for c in pending]
     if pending:
         with executor_for(scheduler, workers) as pool:
             if pool is None:
@@ -187,22 +215,34 @@ def run_sweep(
                 for fut in as_completed(futures):
                     for key, summary in fut.result():
                         save(key, summary)
-    return _write_table(sweep, cells, cell_dir, out / "results.parquet")
+    return [json.loads((cell_dir / f"{c.key}.json").read_text()) for c in cells]
 
 
-def _write_table(sweep: Sweep, cells: list[Cell], cell_dir: Path, path: Path) -> Path:
+def flat_summary(summary: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """A summary as one table row: nested sections as ``section.key``; a 2-list interval ``k`` as
+    ``<stem>_low_m`` and ``<stem>_high_m`` (``_low``/``_high`` for keys not in metres); longer lists dropped
+    (per-drop and per-attempt figures stay in the cell's JSON)."""
+    row: dict[str, Any] = {}
+    for k, v in summary.items():
+        key = prefix + k
+        if isinstance(v, dict):
+            row.update(flat_summary(v, key + "."))
+        elif isinstance(v, list) and len(v) == 2 and all(not isinstance(x, list) for x in v):
+            metres = key.endswith("_m")
+            stem = key[:-2] if metres else key
+            row[f"{stem}_low{'_m' if metres else ''}"], row[f"{stem}_high{'_m' if metres else ''}"] = v
+        elif not isinstance(v, list):
+            row[key] = v
+    return row
+
+
+def _write_table(sweep: Sweep, cells: list[Cell], summaries: list[dict], path: Path) -> Path:
     import pandas as pd
 
     rows = []
-    for c in cells:
-        summary = json.loads((cell_dir / f"{c.key}.json").read_text())
+    for c, summary in zip(cells, summaries, strict=True):
         row: dict[str, Any] = {"cell": c.index, "cell_id": c.key, **c.values}
-        for k, v in summary.items():
-            if isinstance(v, list) and len(v) == 2:
-                stem = k[:-2] if k.endswith("_m") else k
-                row[f"{stem}_low_m"], row[f"{stem}_high_m"] = v
-            else:
-                row[k] = v
+        row.update(flat_summary(summary))
         rows.append(row)
     frame = pd.DataFrame(rows)
     frame.attrs["sweep"] = sweep.name

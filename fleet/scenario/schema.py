@@ -320,17 +320,90 @@ class TargetsConfig(_Strict):
     origin_m: Point2 = Field((0.0, 0.0), description="First target (m).")
 
 
+class RetryConfig(_Strict):
+    max_attempts: int = Field(
+        1, ge=1, le=20,
+        description=(
+            "Attempts per target: a lander landing outside scoring.tolerance_m drops its weights, is "
+            "recovered and redeployed, up to this many attempts in all (1: no retry). Each attempt is an "
+            "independent draw of the same scenario (successive trials), so a persistent sea that sent the "
+            "first attempt astray sends the next one the same way only through its statistics, not its "
+            "realisation: optimistic where the sea is steady over hours."
+        ),
+    )
+    recovery_s: NonNegFloat = Field(
+        5400.0,
+        description=(
+            "Ship time to recover one body from the seafloor (s): the acoustic release, the ascent "
+            "(4000 m at about 1 m/s: 4000 s) and the pick-up on deck (about 1400 s). An assumption."
+        ),
+    )
+    redeploy_s: NonNegFloat = Field(
+        1800.0, description="Ship time to fit new drop weights and redeploy a recovered body (s). An assumption."
+    )
+
+
+class AdaptiveConfig(_Strict):
+    bin_m: PositiveFloat = Field(
+        100.0, description="adaptive release: depth bins of the drift profile estimated from earlier drops (m)."
+    )
+
+
 class DeploymentConfig(_Strict):
     drop_interval_s: NonNegFloat = Field(0.0, description="Time between successive drops (s).")
     order: Literal["as_listed", "reverse"] = Field(
         "as_listed", description="Order of the drops along the target layout."
     )
-    release: Literal["over_target", "aim_point", "ship"] = Field(
+    release: Literal["over_target", "aim_point", "ship", "adaptive"] = Field(
         "over_target",
-        description="Release point: over the target, at target + aim_offset_m, or where the ship is at the drop.",
+        description=(
+            "Release point: over the target, at target + aim_offset_m, where the ship is at the drop, or "
+            "'adaptive': over the target minus the drift the ship predicts from the earlier drops' fixes "
+            "(docs/concepts.md, adaptive aiming)."
+        ),
     )
     aim_offset_m: Point2 = Field((0.0, 0.0), description="Offset of the aim point from the target (m).")
     targets: TargetsConfig = Field(default_factory=TargetsConfig, description="Target layout.")
+    per_target: int = Field(
+        1, ge=1, le=16,
+        description=(
+            "Simultaneous deployment: bodies released together per target (concept 3). The closest to "
+            "the target is kept (the ship's fixes tell which); the others are recovered."
+        ),
+    )
+    per_target_spread_m: NonNegFloat = Field(
+        3.0, description="Bodies released together leave the ship on a circle of this radius around the release point (m)."
+    )
+    tracking: bool = Field(
+        False,
+        description=(
+            "The ship estimates every body's landing position from its time-stamped fixes (a Kalman "
+            "filter per axis, the kalman law's, run on the ship: docs/concepts.md), reported as "
+            "estimate_x_m/estimate_y_m beside the truth. A tracked lander needs no bottom survey."
+        ),
+    )
+    adaptive: AdaptiveConfig = Field(default_factory=AdaptiveConfig, description="release: adaptive.")
+    retry: RetryConfig = Field(default_factory=RetryConfig, description="Recovery and redeployment of misses.")
+
+
+class OperationsConfig(_Strict):
+    """Ship time and cost (assumptions, stated; the trade study's cost index)."""
+
+    day_rate_usd: PositiveFloat = Field(
+        40_000.0,
+        description="Ship day rate (USD/day; an assumption of the order of a global-class research vessel).",
+    )
+    survey_s: NonNegFloat = Field(
+        1800.0,
+        description=(
+            "Bottom survey to find an untracked lander's position after it lands (s per lander; the "
+            "reference study: about 30 min)."
+        ),
+    )
+    drop_s: NonNegFloat = Field(600.0, description="Deck time to prepare and release one body (s). An assumption.")
+    body_cost_usd: NonNegFloat = Field(
+        0.0, description="Expendables per drop (drop weights, burn wire; USD). An assumption."
+    )
 
 
 class ControlConfig(_Strict):
@@ -461,6 +534,19 @@ class ScoringConfig(_Strict):
     max_tilt_deg: Annotated[float, Field(gt=0.0, le=90.0)] = Field(
         10.0, description="A landed body tilted less than this is upright (degrees)."
     )
+    min_separation_m: NonNegFloat = Field(
+        2.0, description="Two landed bodies closer than this count as a separation violation (m)."
+    )
+    coverage_radius_m: PositiveFloat | None = Field(
+        None, description="Radius a lander covers, for the array's coverage fraction (m; default half the spacing)."
+    )
+    report_radii_m: list[PositiveFloat] = Field(
+        default_factory=lambda: [5.0, 50.0],
+        description=(
+            "Radii the summary reports P(within r) at (p_within_<r>m, with a Wilson interval), and the "
+            "operations figures for (operations_by_radius): the study's 5 m goal and its reference's 50 m."
+        ),
+    )
 
 
 class Scenario(_Strict):
@@ -485,6 +571,21 @@ class Scenario(_Strict):
         min_length=1, description="Groups of identical vehicles, by name."
     )
     scoring: ScoringConfig = Field(default_factory=ScoringConfig, description="Scoring.")
+    operations: OperationsConfig = Field(default_factory=OperationsConfig, description="Ship time and cost.")
+
+    @model_validator(mode="after")
+    def _check_deployment(self) -> Scenario:
+        d = self.deployment
+        if self.vehicles_per_trial % d.per_target:
+            raise ValueError(f"deployment.per_target {d.per_target} does not divide the "
+                             f"{self.vehicles_per_trial} vehicles per trial")  # fmt: skip
+        if d.release == "adaptive":
+            laws = {g.control.law for g in self.fleet.values()} & {Law.pursuit.name, Law.kalman.name, Law.external.name}
+            if laws:
+                raise ValueError(f"release 'adaptive' moves the release point per trial, which the "
+                                 f"{sorted(laws)[0]} law's prior does not follow yet: use proportional_angle, "
+                                 "filtered or none")  # fmt: skip
+        return self
 
     @property
     def vehicles_per_trial(self) -> int:
