@@ -361,11 +361,33 @@ def plot(run_dir: Path = typer.Argument(..., help="A directory written by fleet 
 
 @app.command()
 def validate(
-    scenario: Path = typer.Argument(..., help="Scenario YAML file."),
+    scenario: Path = typer.Argument(..., help="Scenario, sweep or trade YAML file."),
     set_: list[str] = typer.Option([], "--set", help="Override a field: dotted.path=value."),
 ) -> None:
-    """Check a scenario file; exit 2 with a one-line error if it is bad."""
+    """Check a scenario, sweep or trade file (every cell of the latter two); exit 2 with a one-line error if bad."""
+    from fleet.scenario.yamlio import read_yaml
+
     try:
+        data, _ = read_yaml(scenario)
+        kind = "trade" if isinstance(data, dict) and "concepts" in data else \
+            "sweep" if isinstance(data, dict) and ("grid" in data or "zip" in data) else "scenario"  # fmt: skip
+        if kind == "trade":
+            from fleet.trade import build_trade_cells, load_trade
+
+            cells = build_trade_cells(load_trade(scenario, set_), scenario)
+            typer.echo(f"{scenario}: ok (trade: {len(cells)} cells)")
+            return
+        if kind == "sweep":
+            from fleet.sweep import build_cells, load_sweep
+
+            cells = build_cells(load_sweep(scenario, set_), scenario)
+            typer.echo(f"{scenario}: ok (sweep: {len(cells)} cells)")
+            return
+        from fleet.scenario.compose import read_composed
+
+        if isinstance(data, dict) and "fleet" not in read_composed(scenario).data and not set_:
+            raise InputError(str(scenario), 1, "fleet", "a fragment without vehicles (a sea or a site): name it as "
+                             "a scenario's base: or a trade's sea, and validate that")  # fmt: skip
         sc = _load(scenario, set_)
     except InputError as err:
         _fail(err)
@@ -447,6 +469,43 @@ def sweep(
         _fail(err)
     if not quiet:
         typer.echo(f"wrote {path} ({time.perf_counter() - start:.1f} s)")
+
+
+@app.command()
+def trade(
+    trade_file: Path = typer.Argument(..., help="Trade YAML file (concepts x seas), e.g. scenarios/trade/table_2_1.yaml."),
+    out: Path = typer.Option(Path("fleet-trade"), "--out", "-o", help="Output directory."),
+    workers: int | None = typer.Option(None, "--workers", "-w", min=1, help="Worker processes (default: all cores)."),
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler: tcp://HOST:PORT, or local-dask for a local cluster."
+    ),
+    set_: list[str] = typer.Option([], "--set", help="Override a trade field: dotted.path=value (e.g. trials=50)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
+) -> None:
+    """Compare deployment concepts on the same seas and seeds; write DIR/trade.parquet, report.md and figures."""
+
+    from fleet.trade import build_trade_cells, load_trade, run_trade
+
+    try:
+        tr = load_trade(trade_file, overrides=set_)
+        cells = build_trade_cells(tr, trade_file)  # validate every cell before running any
+    except InputError as err:
+        _fail(err)
+    _check_out(out)
+    workers = workers or os.cpu_count() or 1
+    start = time.perf_counter()
+    if not quiet:
+        typer.echo(f"{tr.name}: {len(cells)} cells ({len(tr.entries)} concepts x {len(tr.seas)} seas), "
+                   f"{tr.trials} trials each")  # fmt: skip
+    try:
+        with _interruptible(f"the finished cells are kept in {out}/cells; run the same command to resume"), \
+                _progress(f"{tr.name}", quiet, unit="cells") as update:
+            paths = run_trade(tr, trade_file, out, workers=workers, scheduler=scheduler, progress=update)
+    except InputError as err:
+        _fail(err)
+    if not quiet:
+        typer.echo(f"wrote {paths['table']}, {paths['report']} and {sum(k.startswith('fig') for k in paths)} "
+                   f"figures ({time.perf_counter() - start:.1f} s)")  # fmt: skip
 
 
 def main() -> None:

@@ -10,8 +10,35 @@ import fleet
 from fleet.reproduce import thesis_scenario
 from tests.conftest import SCENARIOS
 
-ALL = sorted(p for p in SCENARIOS.rglob("*.yaml") if "sweeps" not in p.parts)
+
+def _is_fragment(path) -> bool:
+    """A partial scenario other files name as their ``base:`` (a sea, the trade's site): no vehicles."""
+    from fleet.scenario.compose import read_composed
+
+    return "fleet" not in read_composed(path).data
+
+
+FILES = sorted(p for p in SCENARIOS.rglob("*.yaml") if not {"sweeps", "trade"} & set(p.parts))
+ALL = [p for p in FILES if not _is_fragment(p)]
+FRAGMENTS = [p for p in FILES if _is_fragment(p)]
 SWEEPS = sorted((SCENARIOS / "sweeps").glob("*.yaml"))
+
+
+def test_every_fragment_is_used_by_a_shipped_scenario_or_trade():
+    """A sea or site file nobody composes from would never be validated: each is some scenario's base or
+    some shipped trade's sea."""
+    import yaml
+
+    from fleet.scenario.compose import read_composed
+
+    used = set()
+    for path in ALL:
+        used |= {str(f) for f in set(read_composed(path).files.values())}
+    for trade in sorted((SCENARIOS / "trade").glob("*.yaml")):
+        used |= {str((trade.parent / s).resolve()) for s in yaml.safe_load(trade.read_text())["seas"]}
+    assert FRAGMENTS and {"study.yaml", "site.yaml"} <= {p.name for p in FRAGMENTS}
+    unused = [str(p) for p in FRAGMENTS if str(p.resolve()) not in used]
+    assert not unused
 
 
 def test_every_scenario_the_readme_names_is_shipped_and_run_here():

@@ -1,0 +1,145 @@
+"""Figures of a trade study (``fleet trade``), written beside its report.
+
+* ``trade_scatter.png``: landing errors of every concept (rows) on every sea
+  (columns), all panels on one scale, with the 5 m and 50 m circles;
+* ``trade_bars.png``: RMS landing error and cost per placed lander per
+  concept, one bar per sea, with 95 % intervals where the table has them;
+* ``trade_ranking.png``: each concept's rank by cost per placed lander on
+  each sea (does the sea change the ranking?);
+* ``trade_adaptive.png``: mean landing error against drop index, with and
+  without adaptive aiming, per sea, with 95 % intervals.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from fleet.io.plots import _plt
+
+
+def write_all(frame, cells, summaries, out: Path) -> dict[str, Path]:
+    """Every figure; returns {"fig_<name>": path}."""
+    plt = _plt()
+    paths = {}
+    for name, fn in (("scatter", _scatter), ("bars", _bars), ("ranking", _ranking), ("adaptive", _adaptive)):
+        fig = fn(plt, frame, cells, summaries)
+        if fig is None:
+            continue
+        path = out / f"trade_{name}.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        paths[f"fig_{name}"] = path
+    return paths
+
+
+def _scatter(plt, frame, cells, summaries):
+    concepts = list(dict.fromkeys(frame["concept"]))
+    seas = list(dict.fromkeys(frame["sea"]))
+    samples = {(c.concept, c.sea): np.asarray(s.get("landing_sample_m", []), dtype=float).reshape(-1, 2)
+               for c, s in zip(cells, summaries, strict=True)}  # fmt: skip
+    reach = max((float(np.nanmax(np.abs(v))) for v in samples.values() if v.size), default=100.0)
+    lim = 1.05 * reach
+    fig, axes = plt.subplots(len(concepts), len(seas), figsize=(3.0 * len(seas), 2.6 * len(concepts)),
+                             sharex=True, sharey=True, squeeze=False, constrained_layout=True)  # fmt: skip
+    t = np.linspace(0, 2 * math.pi, 120)
+    for i, concept in enumerate(concepts):
+        for j, sea in enumerate(seas):
+            ax = axes[i, j]
+            pts = samples.get((concept, sea), np.empty((0, 2)))
+            ax.scatter(pts[:, 0], pts[:, 1], s=3, alpha=0.5, color="tab:blue")
+            for r, style in ((5.0, "-"), (50.0, "--")):
+                ax.plot(r * np.cos(t), r * np.sin(t), style, color="tab:red", lw=0.8)
+            ax.set_xlim(-lim, lim)
+            ax.set_ylim(-lim, lim)
+            ax.set_aspect("equal")
+            ax.axhline(0, color="0.8", lw=0.5)
+            ax.axvline(0, color="0.8", lw=0.5)
+            if i == 0:
+                ax.set_title(f"sea: {sea}", fontsize=9)
+            if j == 0:
+                ax.set_ylabel(f"{concept}\nnorth error (m)", fontsize=8)
+            if i == len(concepts) - 1:
+                ax.set_xlabel("east error (m)", fontsize=8)
+    fig.suptitle(f"Landing errors per concept (first {len(next(iter(samples.values()), []))} landings per cell; "
+                 "red: 5 m solid, 50 m dashed)", fontsize=10)  # fmt: skip
+    return fig
+
+
+def _bars(plt, frame, cells, summaries):
+    concepts = list(dict.fromkeys(frame["concept"]))
+    seas = list(dict.fromkeys(frame["sea"]))
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(max(8, 0.9 * len(concepts)), 8), constrained_layout=True)
+    width = 0.8 / len(seas)
+    x = np.arange(len(concepts))
+    for k, sea in enumerate(seas):
+        part = frame[frame["sea"] == sea].set_index("concept").reindex(concepts)
+        a1.bar(x + k * width, part["radial_rmse_m"], width, label=sea)
+        cost = part["cost_per_placed_lander_usd"].replace(np.inf, np.nan)
+        a2.bar(x + k * width, cost, width, label=sea)
+    for ax, label in ((a1, "RMS landing error incl. bias (m)"), (a2, "cost per lander placed within tolerance (USD)")):
+        ax.set_yscale("log")
+        ax.set_xticks(x + width * (len(seas) - 1) / 2)
+        ax.set_xticklabels(concepts, rotation=30, ha="right", fontsize=8)
+        ax.set_ylabel(label)
+        ax.grid(axis="y", alpha=0.3, which="both")
+        ax.legend(fontsize=8, title="sea")
+    a1.set_title("Placement per concept and sea (log scale)")
+    a2.set_title("Cost per placed lander (missing bar: none placed within tolerance)")
+    return fig
+
+
+def _ranking(plt, frame, cells, summaries):
+    seas = list(dict.fromkeys(frame["sea"]))
+    if len(seas) < 2:
+        return None
+    concepts = list(dict.fromkeys(frame["concept"]))
+    fig, ax = plt.subplots(figsize=(7, 0.45 * len(concepts) + 2), constrained_layout=True)
+    ranks = {}
+    for sea in seas:
+        part = frame[frame["sea"] == sea].sort_values("cost_per_placed_lander_usd")
+        ranks[sea] = {c: i + 1 for i, c in enumerate(part["concept"])}
+    for c in concepts:
+        ax.plot(range(len(seas)), [ranks[s].get(c, np.nan) for s in seas], "o-", label=c)
+        ax.annotate(c, (len(seas) - 1, ranks[seas[-1]].get(c, np.nan)), xytext=(6, 0), textcoords="offset points",
+                    va="center", fontsize=8)  # fmt: skip
+    ax.set_xticks(range(len(seas)))
+    ax.set_xticklabels(seas)
+    ax.set_xlim(-0.2, len(seas) - 0.2 + 0.8)
+    ax.invert_yaxis()
+    ax.set_ylabel("rank by cost per placed lander (1 = best)")
+    ax.set_xlabel("sea")
+    ax.set_title("Sensitivity of the ranking to the sea state")
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def _adaptive(plt, frame, cells, summaries):
+    by = {(c.concept, c.sea): s for c, s in zip(cells, summaries, strict=True)}
+    pairs = list(dict.fromkeys((c, c.split("+")[0]) for c, _ in by if c.endswith("+adaptive")))
+    if not pairs:
+        return None
+    seas = list(dict.fromkeys(s for _, s in by))
+    fig, axes = plt.subplots(len(pairs), len(seas), figsize=(4 * len(seas), 3.2 * len(pairs)), squeeze=False,
+                             constrained_layout=True)  # fmt: skip
+    for i, (adaptive, plain) in enumerate(pairs):
+        for j, sea in enumerate(seas):
+            ax = axes[i, j]
+            for name, colour in ((plain, "tab:gray"), (adaptive, "tab:green")):
+                s = by.get((name, sea))
+                if s is None or not s.get("error_by_drop_m"):
+                    continue
+                e = np.asarray(s["error_by_drop_m"], dtype=float)
+                k = np.arange(1, len(e) + 1)
+                ax.errorbar(k, e[:, 0], yerr=[e[:, 0] - e[:, 1], e[:, 2] - e[:, 0]], fmt="o-", color=colour,
+                            capsize=3, label=name)  # fmt: skip
+            ax.set_title(f"{plain} on {sea}", fontsize=9)
+            ax.set_xlabel("drop index in the row")
+            ax.set_ylabel("mean landing error (m)")
+            ax.set_ylim(bottom=0)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+    fig.suptitle("Adaptive aiming: landing error against drop index (95 % intervals)", fontsize=10)
+    return fig

@@ -1,0 +1,33 @@
+# The quantitative Table 2.1 (docs/concepts.md): every deployment concept of
+# the reference study on the same site, the same seas and the same seeds.
+# `fleet trade scenarios/trade/table_2_1.yaml --out DIR` writes
+# DIR/trade.parquet, DIR/report.md and the figures. Each cell is a concept on
+# a sea, 200 trials of a row of 8 (1,600 landers; concept 3 drops three per
+# target); every cell draws the same random streams (common random numbers),
+# so differences between concepts are the concepts'.
+schema_version: 2
+name: table-2-1
+description: Deployment concepts of the reference study x three seas.
+trials: 200
+seed: 1
+reference: 00_reference_lander
+concepts:
+  - ../concepts/00_reference_lander.yaml
+  - ../concepts/01_tracking.yaml
+  - file: ../concepts/01_tracking.yaml
+    label: 01_tracking+adaptive
+    set: {deployment.release: adaptive}
+  - ../concepts/02_owtt.yaml
+  - ../concepts/03_simultaneous.yaml
+  - ../concepts/04a_heavier.yaml
+  - ../concepts/04b_streamlined.yaml
+  - ../concepts/05_glider.yaml
+  - ../concepts/06_legs.yaml
+  - ../concepts/07_combination.yaml
+  - file: ../concepts/07_combination.yaml
+    label: 07_combination+adaptive
+    set: {deployment.release: adaptive}
+seas:
+  - ../seas/study.yaml
+  - ../seas/deep_ocean.yaml
+  - ../seas/strong_current.yaml

@@ -1,0 +1,148 @@
+"""The concept presets against analytic values and the study's figures (docs/concepts.md, acceptance).
+
+Every scenario here is a cell of the shipped trade (concept file + sea, as
+``fleet trade`` builds it), run at fixed seeds; the bounds are stated
+intervals, not tuned tolerances.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fleet
+from fleet.scoring import wilson
+from fleet.trade import build_trade_cells, load_trade
+from tests.conftest import SCENARIOS
+
+TRADE = SCENARIOS / "trade" / "table_2_1.yaml"
+
+
+@pytest.fixture(scope="module")
+def cells():
+    trade = load_trade(TRADE)
+    return {(c.concept, c.sea): c.cell.scenario for c in build_trade_cells(trade, TRADE)}
+
+
+def _run(sc, trials, seed=1):
+    return fleet.simulate(sc, trials=trials, seed=seed, workers=2)
+
+
+def _analytic_sigma(sc) -> float:
+    """sigma = sigma_w sqrt(T): the sea's white drift and the body's sway over the descent D / w (Eq. 2.2)."""
+    g = next(iter(sc.fleet.values()))
+    w = math.hypot(sc.ocean.current.sigma_m_per_sqrt_s, g.sway_sigma_m_per_sqrt_s)
+    return w * math.sqrt(sc.ocean.depth_m / g.dive_rate_mps)
+
+
+def test_reference_lander_on_the_study_sea_is_50_m_per_axis(cells):
+    sc = cells[("00_reference_lander", "study")]
+    s = _run(sc, 200).summary  # 1,600 landers: the chi-square interval is +-3.5 %
+    assert abs(s["sigma_e_m"] / 50.0 - 1.0) < 0.05
+    lo, hi = s["sigma_e_ci95_m"]
+    assert lo < _analytic_sigma(sc) < hi
+    assert abs(s["bias_m"]) < 3 * s["spread_m"] / math.sqrt(s["landed"])  # the study's sea has no bias
+
+
+def test_heavier_lander_spreads_by_sqrt2_less_and_strikes_4x_harder(cells):
+    ref = _run(cells[("00_reference_lander", "study")], 200).summary
+    heavy = _run(cells[("04a_heavier", "study")], 200).summary
+    assert heavy["sigma_e_m"] == pytest.approx(ref["sigma_e_m"] / math.sqrt(2), rel=0.10)
+    lo, hi = heavy["sigma_e_ci95_m"]
+    assert lo < _analytic_sigma(cells[("04a_heavier", "study")]) < hi
+    assert heavy["mean_impact_energy_j"] >= 4.0 * ref["mean_impact_energy_j"]
+
+
+def test_figure_2_4_at_least_one_of_n_within_r(cells):
+    """Concept 3: the closest of N independent drops, against 1 - (1 - p)^N with the 2-D (Rayleigh) p."""
+    sc = cells[("03_simultaneous", "study")]
+    n_per = sc.deployment.per_target
+    land = _run(sc, 200).landings
+    closest = land[land["kept"]]["error_m"].to_numpy()
+    sigma = _analytic_sigma(sc)
+    for r in (25.0, 50.0, 100.0):
+        p = 1.0 - math.exp(-(r**2) / (2 * sigma**2))
+        want = 1.0 - (1.0 - p) ** n_per
+        k = int((closest <= r).sum())
+        lo, hi = wilson(k, closest.size)
+        assert lo < want < hi, (r, k / closest.size, want)
+    # the 1-D figure the study used (p = 0.68 within one sigma) would claim 0.967 for N = 3 within sigma:
+    k = int((closest <= sigma).sum())
+    assert wilson(k, closest.size)[1] < 0.967
+
+
+def test_simultaneous_bodies_collide_and_the_extras_are_recovered(cells):
+    sc = cells[("03_simultaneous", "study")]
+    s = _run(_no_retry(sc), 50).summary
+    assert s["collisions_per_trial"] > 0  # released 3 m apart, they meet in the water
+    assert s["simultaneous"]["bodies_per_target"] == 3
+    single = _run(_no_retry(cells[("01_tracking", "study")]), 50).summary
+    # without retries, the two recoveries per target are the difference in ship time (the row's last landing
+    # differs by the bodies' scatter in descent time, seconds)
+    extra_h = s["operations"]["ship_hours_per_lander"] - single["operations"]["ship_hours_per_lander"]
+    assert extra_h == pytest.approx(2 * sc.deployment.retry.recovery_s / 3600, abs=0.01)
+
+
+def _no_retry(sc):
+    d = sc.deployment
+    return sc.model_copy(update={"deployment": d.model_copy(update={"retry": d.retry.model_copy(
+        update={"max_attempts": 1})})})  # fmt: skip
+
+
+def test_glider_concept_matches_the_thesis_scenario(cells):
+    glider = _run(cells[("05_glider", "study")], 200).summary
+    thesis = fleet.load_scenario(SCENARIOS / "thesis" / "basic_kinematic.yaml")
+    ref = _run(thesis, 200 * 8).summary  # the same number of landings
+    assert glider["sigma_e_m"] == pytest.approx(ref["sigma_e_m"], rel=0.10)
+
+
+def test_legs_stand_upright_on_the_rough_site_where_frames_tilt(cells):
+    frame = _run(cells[("00_reference_lander", "study")], 50).summary
+    legs = _run(cells[("06_legs", "study")], 50).summary
+    n = 50 * 8
+    assert wilson(round(frame["p_upright"] * n), n)[1] < 0.7
+    assert wilson(round(legs["p_upright"] * n), n)[0] > 0.9
+
+
+def test_tracking_changes_knowledge_not_placement(cells):
+    """Tracking is the ship listening: the same draws land the same landers, and the ship knows where."""
+    plain = _run(cells[("00_reference_lander", "deep_ocean")], 40)
+    tracked = _run(cells[("01_tracking", "deep_ocean")], 40)
+    np.testing.assert_array_equal(plain.landings["error_m"], tracked.landings["error_m"])
+    s = tracked.summary
+    assert math.isnan(plain.summary["knowledge_rmse_m"])
+    assert s["knowledge_rmse_m"] < 0.2 * s["radial_rmse_m"]
+    assert s["survey_s_saved_per_lander"] == 1800.0
+    assert not s["operations"]["survey_needed"] and plain.summary["operations"]["survey_needed"]
+
+
+def test_owtt_fixes_more_often_and_knows_better_than_two_way(cells):
+    two = _run(cells[("01_tracking", "study")], 40).summary
+    one = _run(cells[("02_owtt", "study")], 40).summary
+    assert one["mean_fixes"] > 1.5 * two["mean_fixes"] or one["knowledge_rmse_ci95_m"][1] < two["knowledge_rmse_ci95_m"][0]
+
+
+def _halves(sc, trials):
+    s = _run(sc, trials).summary["error_drop_halves_m"]
+    return s["first"], s["second"]
+
+
+def test_adaptive_aiming_learns_a_persistent_current(cells):
+    plain = cells[("01_tracking", "deep_ocean")]
+    adaptive = plain.model_copy(update={"deployment": plain.deployment.model_copy(update={"release": "adaptive"})})
+    first, second = _halves(adaptive, 100)
+    _, second_plain = _halves(plain, 100)
+    assert second[0] <= 0.7 * first[0]  # drops 5-8 at least 30 % below drops 1-4
+    assert second[2] < first[1] and second[2] < second_plain[1]  # and their 95 % intervals are apart
+
+
+def test_adaptive_aiming_neither_helps_nor_hurts_on_the_white_sea(cells):
+    plain = cells[("01_tracking", "study")]
+    adaptive = plain.model_copy(update={"deployment": plain.deployment.model_copy(update={"release": "adaptive"})})
+    _, second = _halves(adaptive, 100)
+    _, second_plain = _halves(plain, 100)
+    # the two means agree within the sum of their half-widths, and within 10 % of each other
+    assert abs(second[0] - second_plain[0]) < (second[2] - second[1]) / 2 + (second_plain[2] - second_plain[1]) / 2
+    assert second[0] == pytest.approx(second_plain[0], rel=0.10)

@@ -1,0 +1,146 @@
+"""fleet trade: cells, the table, the report, resuming, and bad input (one line, exit 2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from fleet.cli import app
+from fleet.tracking import ShipTracker
+from fleet.trade import COLUMNS, build_trade_cells, load_trade
+from tests.conftest import SCENARIOS
+
+CONCEPTS = SCENARIOS / "concepts"
+SEAS = SCENARIOS / "seas"
+
+
+def _trade(tmp_path, concepts=("00_reference_lander", "01_tracking"), seas=("study", "deep_ocean"), trials=3,
+           extra=""):  # fmt: skip
+    lines = ["schema_version: 2", "name: t", f"trials: {trials}", "seed: 2", "concepts:"]
+    lines += [f"  - {CONCEPTS / c}.yaml" for c in concepts]
+    lines += ["seas:"] + [f"  - {SEAS / s}.yaml" for s in seas]
+    p = tmp_path / "trade.yaml"
+    p.write_text("\n".join(lines) + "\n" + extra)
+    return p
+
+
+def test_a_cell_is_the_concept_with_the_sea_laid_over_it(tmp_path):
+    p = _trade(tmp_path)
+    cells = {(c.concept, c.sea): c.cell.scenario for c in build_trade_cells(load_trade(p), p)}
+    assert set(cells) == {(c, s) for c in ("00_reference_lander", "01_tracking") for s in ("study", "deep_ocean")}
+    deep, study = cells[("01_tracking", "deep_ocean")], cells[("01_tracking", "study")]
+    assert deep.ocean.current.kinds == ("white", "profile", "ou") and study.ocean.current.kinds == ("white",)
+    assert deep.ocean.seafloor == study.ocean.seafloor  # the site's, not the sea's
+    assert deep.deployment.tracking and deep.trials == 3 and deep.seed == 2
+    # the sea replaced the current block whole: the study's has no profile left over
+    assert study.ocean.current.profile.depths_m == [0.0]
+
+
+def test_trade_end_to_end_table_report_figures_and_resume(tmp_path):
+    p = _trade(tmp_path)
+    out = tmp_path / "out"
+    r = CliRunner().invoke(app, ["trade", str(p), "--out", str(out), "-q", "-w", "1"])
+    assert r.exit_code == 0, r.output
+    table = pd.read_parquet(out / "trade.parquet")
+    assert list(table.columns) == list(COLUMNS) and len(table) == 4
+    assert set(table["concept"]) == {"00_reference_lander", "01_tracking"} and set(table["sea"]) == {"study", "deep_ocean"}
+    ref = table[table["concept"] == "00_reference_lander"]
+    assert (ref["cost_index"] == 1.0).all()
+    tracked = table[table["concept"] == "01_tracking"]
+    assert tracked["knowledge_rmse_m"].notna().all() and ref["knowledge_rmse_m"].isna().all()
+    # common random numbers: tracking does not change a draw, so both concepts land the same landers
+    for sea in ("study", "deep_ocean"):
+        a = table[(table["sea"] == sea)].set_index("concept")
+        assert a.loc["00_reference_lander", "sigma_e_m"] == a.loc["01_tracking", "sigma_e_m"]
+    text = (out / "report.md").read_text()
+    for word in ("## Sea: study", "## Sea: deep_ocean", "## Recommendation", "01_tracking", "Ranking on study"):
+        assert word in text
+    for fig in ("trade_scatter.png", "trade_bars.png", "trade_ranking.png"):
+        assert (out / fig).stat().st_size > 10_000
+    stamps = {f: f.stat().st_mtime_ns for f in (out / "cells").glob("*.json")}
+    assert len(stamps) == 4
+    r = CliRunner().invoke(app, ["trade", str(p), "--out", str(out), "-q", "-w", "1"])
+    assert r.exit_code == 0
+    assert {f: f.stat().st_mtime_ns for f in (out / "cells").glob("*.json")} == stamps  # reused, not rerun
+
+
+def _one_line_exit_2(args, source):
+    r = CliRunner().invoke(app, args)
+    assert r.exit_code == 2, r.output
+    assert r.stderr.count("\n") == 1 and "Traceback" not in r.output, r.stderr
+    assert r.stderr.startswith(str(source)), r.stderr
+    return r.stderr
+
+
+def test_a_concept_with_an_unknown_key_names_the_concept_file_and_field(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"base: {CONCEPTS / '00_reference_lander.yaml'}\nname: bad\nfleet:\n  lander:\n    colour: red\n")
+    p = tmp_path / "trade.yaml"
+    p.write_text(f"schema_version: 2\nname: t\nconcepts: [{bad}]\nseas: [{SEAS / 'study.yaml'}]\n")
+    err = _one_line_exit_2(["trade", str(p), "--out", str(tmp_path / "o")], bad)
+    assert f"{bad}:5: fleet.lander.colour: unknown field" in err
+
+
+def test_a_base_cycle_is_one_line(tmp_path):
+    a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    a.write_text("base: b.yaml\nname: a\n")
+    b.write_text("base: a.yaml\nname: b\n")
+    p = tmp_path / "trade.yaml"
+    p.write_text(f"schema_version: 2\nname: t\nconcepts: [{a}]\nseas: [{SEAS / 'study.yaml'}]\n")
+    err = _one_line_exit_2(["trade", str(p), "--out", str(tmp_path / "o")], "")
+    assert "base" in err and "cycle" in err
+
+
+def test_a_trade_naming_a_missing_concept_names_the_trade_file_and_field(tmp_path):
+    p = tmp_path / "trade.yaml"
+    p.write_text(f"schema_version: 2\nname: t\nconcepts:\n  - {CONCEPTS / '00_reference_lander.yaml'}\n"
+                 f"  - nowhere.yaml\nseas: [{SEAS / 'study.yaml'}]\n")  # fmt: skip
+    err = _one_line_exit_2(["trade", str(p), "--out", str(tmp_path / "o")], p)
+    assert f"{p}:5: concepts.1: file not found" in err
+
+
+def test_duplicate_labels_and_unknown_reference_are_refused(tmp_path):
+    p = _trade(tmp_path, concepts=("00_reference_lander", "00_reference_lander"))
+    err = _one_line_exit_2(["trade", str(p), "--out", str(tmp_path / "o")], p)
+    assert "listed twice" in err
+    p = _trade(tmp_path, extra="reference: nobody\n")
+    err = _one_line_exit_2(["trade", str(p), "--out", str(tmp_path / "o")], p)
+    assert "reference" in err
+
+
+def test_adaptive_prediction_sums_the_per_bin_drift_and_shrinks_noise():
+    from fleet import engine
+    from fleet.scenario import load_scenario
+
+    sc = load_scenario(CONCEPTS / "01_tracking.yaml", overrides={"deployment.release": "adaptive"})
+    params = engine.build_params(sc)
+    tr = ShipTracker(params, 2)
+    b = tr.bin_m
+    # vehicle 0 of trial 0: one fix per bin, drifting 10 m east per bin down to bin 9; trial 1: nothing
+    for k in range(10):
+        tr.sum_m[0, 0, k] = (10.0 * (k + 1), 0.0)
+        tr.count[0, 0, k] = 1
+    # vehicle 1 of trial 0 reached bin 4 only, with 20 m per bin: bins 0-4 average 15 m, bins 5-9 10 m
+    for k in range(5):
+        tr.sum_m[0, 1, k] = (20.0 * (k + 1), 0.0)
+        tr.count[0, 1, k] = 1
+    d = tr.predicted_drift_m(np.array([0, 1]), noise2=0.0)
+    assert d[0] == pytest.approx([5 * 15.0 + 5 * 10.0, 0.0])
+    assert d[1] == pytest.approx([0.0, 0.0])
+    # with white drift as large as the signal the prediction shrinks, to nothing when it is noise
+    var = 1.0 * b * (5 / 2 + 5 / 1)  # noise2 * bin / drops per bin, summed
+    shrunk = tr.predicted_drift_m(np.array([0, 1]), noise2=1.0)
+    assert shrunk[0, 0] == pytest.approx(125.0 * (1 - 2 * var / 125.0**2))
+    assert tr.predicted_drift_m(np.array([0, 1]), noise2=125.0**2 / var)[0, 0] == 0.0
+
+
+def test_validate_takes_trade_sweep_and_scenario_files_and_names_fragments():
+    runner = CliRunner()
+    r = runner.invoke(app, ["validate", str(SCENARIOS / "trade" / "table_2_1.yaml")])
+    assert r.exit_code == 0 and "trade: 33 cells" in r.output, r.output
+    r = runner.invoke(app, ["validate", str(SCENARIOS / "sweeps" / "thesis_fig_3_16.yaml")])
+    assert r.exit_code == 0 and "sweep: " in r.output, r.output
+    r = runner.invoke(app, ["validate", str(SEAS / "study.yaml")])
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "fragment" in r.stderr, r.stderr
