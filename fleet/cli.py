@@ -309,7 +309,8 @@ def summary_rows(s: dict, sc) -> tuple[str, list[tuple[str, str]]]:
     rows = [
         ("sigma_E (m) [95% CI]", f"{s['sigma_e_m']:.3f} {ci('sigma_e_ci95_m')}"),
         ("sigma_x / sigma_y (m)", f"{s['sigma_x_m']:.3f} / {s['sigma_y_m']:.3f}"),
-        ("radial RMS (m)", f"{s['radial_rms_m']:.3f}"),
+        ("bias / spread per axis (m)", f"{s['bias_m']:.3f} / {s['spread_m']:.3f} {ci('spread_ci95_m')}"),
+        ("radial RMS incl. bias (m)", f"{s['radial_rms_m']:.3f}"),
         ("CEP50 / CEP95 (m)", f"{s['cep50_m']:.3f} / {s['cep95_m']:.3f}"),
         (f"P(within {s['tolerance_m']:g} m)", f"{s['p_within_tolerance']:.4f}"),
         ("landed", f"{s['landed']} of {s['trials'] * s['vehicles_per_trial']}"),
@@ -324,6 +325,21 @@ def summary_rows(s: dict, sc) -> tuple[str, list[tuple[str, str]]]:
         rows += [("contacts per trial (water / landing)", f"{s['collisions_per_trial']:.2f} "
                   f"({s.get('collisions_descent_per_trial', 0.0):.2f} / {s.get('collisions_landing_per_trial', 0.0):.2f})"),
                  ("P(trial with a contact)", f"{s.get('p_trial_with_collision', 0.0):.4f}")]  # fmt: skip
+    if sc.deployment.tracking:
+        rows.append(("knowledge error, estimate vs truth (m)",
+                     f"{s['knowledge_rmse_m']:.3f} {ci('knowledge_rmse_ci95_m')}"))  # fmt: skip
+    if "array" in s:
+        a = s["array"]
+        rows.append(("neighbour spacing RMSE (m) / spacing CV", f"{a['neighbour_spacing_rmse_m']:.3f} / "
+                     f"{a['spacing_cv']:.4f}"))  # fmt: skip
+    if "simultaneous" in s:
+        m = s["simultaneous"]
+        rows.append((f"P(one of {m['bodies_per_target']} within {s['tolerance_m']:g} m)",
+                     f"{m['p_any_within_tolerance']:.4f} (Rayleigh {m['p_any_within_tolerance_rayleigh']:.4f})"))  # fmt: skip
+    if "operations" in s:
+        o = s["operations"]
+        rows.append(("ship hours per lander / landers per ship-day", f"{o['ship_hours_per_lander']:.2f} / "
+                     f"{o['landers_per_ship_day']:.2f}"))  # fmt: skip
     if sc.ocean.seafloor.kind != "flat" or any(g.body.kind != "glider" for g in sc.fleet.values()):
         rows += [("P(upright)", f"{s.get('p_upright', float('nan')):.4f}"),
                  ("mean impact energy (J)", f"{s.get('mean_impact_energy_j', float('nan')):.1f}")]  # fmt: skip

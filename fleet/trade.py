@@ -293,6 +293,8 @@ def report(trade: Trade, frame, cells: list[TradeCell], summaries: list[dict], f
     return "\n".join(lines) + "\n"
 
 
+#: P(upright) below which the report names the cheapest concept that lands upright.
+UPRIGHT_NEED = 0.9
 #: Fewest targets placed within tolerance for a concept's cost per placed lander to count in the recommendation.
 MIN_PLACED = 10
 
@@ -327,7 +329,22 @@ def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
         lines.append(f"\nThe recommendation, **{winners.pop()}**, is the same on every sea of this trade.")
     elif winners:
         lines.append("\nThe sea changes the recommendation: "
-                     + ", ".join(f"{s}: {b or 'none placed'}" for s, b in best.items()) + ".")
+                     + ", ".join(f"{s}: {b or 'undecided'}" for s, b in best.items()) + ".")
+    # landing upright is the study's other requirement: the criterion counts placement only
+    for sea in seas:
+        b = best[sea]
+        if b is None:
+            continue
+        part = frame[frame["sea"] == sea]
+        up = float(part.loc[part["concept"] == b, "p_upright"].iloc[0])
+        if up < UPRIGHT_NEED:
+            ok = part[(part["p_upright"] >= UPRIGHT_NEED) & (part["cost_per_placed_lander_usd"] < math.inf)]
+            alt = ok.sort_values("cost_per_placed_lander_usd").iloc[0] if len(ok) else None
+            lines.append(f"On {sea}, {b} lands upright with P = {_fmt(up)}; if the survey needs landers upright "
+                         f"(P >= {UPRIGHT_NEED:g}), the cheapest that are is "
+                         + (f"{alt['concept']} at {_fmt(alt['cost_per_placed_lander_usd'])} USD per placed lander "
+                            f"(P(upright) {_fmt(alt['p_upright'])})." if alt is not None else "none of these.")
+                         + " Legs on the recommended body would be the next concept to simulate.")  # fmt: skip
     # the tolerance: the same criterion at every reported radius
     radii = sorted({r for s in summaries for r in s.get("operations_by_radius", {})}, key=float)
     for r in radii:
@@ -363,12 +380,13 @@ def _adaptive(cells, summaries) -> list[str]:
     if not pairs:
         return []
     lines = ["## Adaptive aiming", "",
-             "Mean landing error (m, 95 % interval over trials) of the first and second half of each row, with "
+             "Mean landing error (m, 95 % interval over trials) of the first and second half of each row (drops 1-4 "
+             "and 5-8 of a row of 8), with "
              "`deployment.release: adaptive` and without it. The verdict column compares the second half with "
              "adaptive aiming against its own first half and against the same drops without it; 'lower' only "
              "where the 95 % intervals do not overlap.", "",
-             "| concept | sea | drops 1-4, adaptive | drops 5-8, adaptive | drops 5-8, without | reduction vs first "
-             "half | verdict |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+             "| concept | sea | first half, adaptive | second half, adaptive | second half, without | reduction vs "
+             "first half | verdict |", "|---|---|---|---|---|---|---|"]  # fmt: skip
     seas = list(dict.fromkeys(sea for _, sea in by))
     for adaptive, plain in pairs:
         for sea in seas:

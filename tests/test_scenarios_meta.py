@@ -49,7 +49,8 @@ def test_every_scenario_the_readme_names_is_shipped_and_run_here():
             named.add(SCENARIOS / f"{stem}{alt}{rest}.yaml")
     named.discard(SCENARIOS / "mine.yaml")  # the README's example of a bad file
     assert len(named) >= 6
-    missing = sorted(str(p) for p in named if p not in ALL and p not in SWEEPS)
+    shipped = {*ALL, *SWEEPS, *FRAGMENTS, *(SCENARIOS / "trade").glob("*.yaml")}
+    missing = sorted(str(p) for p in named if p not in shipped)
     assert not missing
 
 

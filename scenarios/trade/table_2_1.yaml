@@ -22,6 +22,9 @@ concepts:
   - ../concepts/04a_heavier.yaml
   - ../concepts/04b_streamlined.yaml
   - ../concepts/05_glider.yaml
+  - file: ../concepts/05_glider.yaml
+    label: 05_glider+kalman    # fleet's kalman law (docs/controllers.md) instead of the study's, 0.5 m/s limit
+    set: {fleet.glider.control.law: kalman, fleet.glider.max_lateral_speed_mps: 0.5}
   - ../concepts/06_legs.yaml
   - ../concepts/07_combination.yaml
   - file: ../concepts/07_combination.yaml
