@@ -248,6 +248,8 @@ def evaluate(
         from fleet.env.core import controlled
 
         controlled(sc, chosen)
+    except InputError as err:
+        _fail(err)
     except ValueError as err:
         _fail(InputError("--groups", None, "groups", str(err).removeprefix("controlled_groups: ")))
     _check_memory(sc, trials or sc.trials)

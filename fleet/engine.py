@@ -154,9 +154,19 @@ def start(scenario: Scenario, trials: int | None = None, seed: int | None = None
     trials = scenario.trials if trials is None else int(trials)
     if not 1 <= trials <= C.BLOCK_TRIALS:
         raise ValueError(f"start() runs one block of 1 to {C.BLOCK_TRIALS} trials, got {trials}; use fleet.simulate")
+    _require_rollout_only(scenario)
     params = build_params(scenario, seed)
     streams = Streams.for_block(params.seed, 0)
     return initial_state(params, trials, streams), params, streams
+
+
+def _require_rollout_only(scenario: Scenario) -> None:
+    """The ship's tracking and adaptive release (fleet.tracking) run inside rollouts only."""
+    d = scenario.deployment
+    if d.tracking or d.release == "adaptive":
+        what = "deployment.tracking" if d.tracking else "deployment.release 'adaptive'"
+        raise ValueError(f"{what} runs in rollouts (fleet.simulate, fleet run, sweeps, trades), not in the "
+                         "step loop or the environments: turn it off to step the scenario")  # fmt: skip
 
 
 def estimate_bytes(scenario: Scenario, trials: int) -> int:

@@ -5,8 +5,9 @@ simulation; nothing reads files. The model (docs/concepts.md, ship time):
 
 * A trial is one deployment of the scenario's row. Its **target slots** are
   the vehicles taken ``deployment.per_target`` at a time; with N > 1 bodies
-  per target, the one landing closest to the target is **kept** (the ship's
-  fixes tell which) and the N - 1 others are recovered.
+  per target, the one the ship believes closest is **kept** (by its tracking
+  estimate; untracked, by a survey of each, charged as one survey per target:
+  optimistic) and the N - 1 others are recovered.
 * **Attempts** (``deployment.retry``). A target whose kept body lands outside
   ``scoring.tolerance_m`` is retried: its body is recovered and redeployed,
   up to ``max_attempts`` attempts in all. Attempt a of the deployment
@@ -19,8 +20,11 @@ simulation; nothing reads files. The model (docs/concepts.md, ship time):
   through its fixes, or aims later drops by them), until the last landing.
   Plus, for bodies whose position nobody tracked, a bottom survey of
   ``operations.survey_s`` each (the study: about 30 min). Plus the recovery
-  of the N - 1 extra bodies. A failed attempt adds a recovery, a redeploy,
-  the wait for its descent if the ship stays, and a survey if untracked.
+  of the N - 1 extra bodies. A failed attempt adds the recovery of the
+  missed body and of the retry's own N - 1 extras, a redeploy, the wait for
+  the retry's descent (whether the ship tracks it or not: a miss is known,
+  and a retry confirmed, only once the body is down) and a survey if
+  untracked.
 * **Cost per lander** = ship days x ``day_rate_usd`` + expendables
   (``body_cost_usd`` per drop). All of these are stated assumptions, in the
   scenario's ``operations`` and ``deployment.retry`` sections.
@@ -64,6 +68,8 @@ def failed_attempts(success: np.ndarray, max_attempts: int) -> tuple[np.ndarray,
     and whether a body ended within tolerance, for the deployment starting at each trial."""
     if max_attempts == 1:
         return (~success).astype(np.int64), success.copy()
+    # with fewer trials than attempts the walk would wrap onto a draw already used
+    max_attempts = min(max_attempts, success.shape[0])
     rolled = np.stack([np.roll(success, -a, axis=0) for a in range(max_attempts)])  # (A, n, t)
     placed = rolled.any(axis=0)
     first = np.argmax(rolled, axis=0)
@@ -109,7 +115,9 @@ def operations_summary(scenario, error_m: np.ndarray, landed: np.ndarray, landin
         finite = np.isfinite(last).any(axis=1)
         row_s = np.maximum(row_s, np.where(finite, np.nanmax(np.where(finite[:, None], last, 0.0), axis=1), 0.0))
     per_target_s = row_s / targets + (0.0 if known else ops.survey_s) + (per - 1) * d.retry.recovery_s
-    per_failure_s = (d.retry.recovery_s + d.retry.redeploy_s + (mean_descent if stays else 0.0)
+    # a failed attempt: recover the missed body, redeploy, wait for the new bodies to land (a miss is known,
+    # and a retry confirmed, only once they are down), survey them if untracked, recover the new extras
+    per_failure_s = (per * d.retry.recovery_s + d.retry.redeploy_s + mean_descent
                      + (0.0 if known else ops.survey_s))  # fmt: skip
     retried = np.minimum(failed, attempts - 1)  # a target's last attempt stays, in tolerance or not
     ship_s = per_target_s[:, None] + retried * per_failure_s  # (n, targets)

@@ -94,7 +94,10 @@ class Results:
             "estimate_m": estimate,
             "knowledge_error_m": knowledge,
             "error_m": error,
-            "kept": kept_mask(error, landed, self.scenario.deployment.per_target),
+            # the ship keeps the body it believes closest: by its estimate when it tracks, else as surveyed
+            "kept": kept_mask(error if self.state.estimate_m is None else
+                              np.hypot(*(estimate - self.params.target_m).transpose(2, 0, 1)),
+                              landed, self.scenario.deployment.per_target),  # fmt: skip
             "seafloor_depth_m": np.where(landed, s.floor_depth_m, np.nan),
             "rest_depth_m": np.where(landed, s.depth_m, np.nan),
             "altitude_at_landing_m": np.where(landed, s.floor_depth_m - s.depth_m, np.nan),

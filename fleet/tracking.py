@@ -25,7 +25,9 @@ profile is carried across empty bins (last value) and differenced into
 per-bin increments down to the deepest bin it has reached; the ship's drift
 profile is the mean increment per bin over the earlier drops of the trial
 that reached it, and the predicted drift of a new drop is its sum (bins no
-drop has reached yet add nothing), shrunk towards zero by the positive-part
+drop has reached yet add nothing), plus, for the drops that have landed, the
+drift from their deepest bin's mean fix depth to where they came to rest at
+the rate of their last increment (else the last half bin is lost), shrunk towards zero by the positive-part
 factor max(0, 1 - 2 V / |d|^2), V the variance per axis that the earlier
 drops' own white drift and sway (the scenario's stated levels) leave in the
 sum d: a drift no larger than that noise is mostly noise, and is not acted on. The new body is released at its target
@@ -70,7 +72,9 @@ class ShipTracker:
             self.bin_m = d.adaptive.bin_m
             self.bins = int(math.ceil(1.05 * floor / self.bin_m)) + 1
             self.sum_m = np.zeros((n, v, self.bins, 2))
+            self.depth_sum_m = np.zeros((n, v, self.bins))
             self.count = np.zeros((n, v, self.bins))
+            self.floor_m = np.full((n, v), np.nan)  # where each body came to rest (the ship's depth of its last fix)
             self.seen = np.zeros((n, v), dtype=np.int64)
             self.placed = np.zeros(v, dtype=bool)
             self.noise2 = vp["noise_m_per_sqrt_s"] ** 2 / params.nominal_dive_mps
@@ -117,11 +121,33 @@ class ShipTracker:
             increment = np.where(n_reached[..., None] > 0, total / n_reached[..., None], 0.0)
             # the variance per axis the earlier drops' own white drift and sway leave in the sum
             var = np.where(n_reached > 0, noise2 * self.bin_m / n_reached, 0.0).sum(axis=1)
-        drift = increment.sum(axis=1)
+        drift = increment.sum(axis=1) + self._below_last_bin(earlier, mean, count, has, deepest)
         power = (drift * drift).sum(axis=1)
         with np.errstate(invalid="ignore", divide="ignore"):
             keep = np.where(power > 0, np.maximum(0.0, 1.0 - 2.0 * var / power), 0.0)
         return drift * keep[:, None]
+
+    def _below_last_bin(self, earlier, mean, count, has, deepest) -> np.ndarray:
+        """(n, 2) the drift between a landed drop's deepest bin (its fixes' mean depth there) and where it came to
+        rest, at the rate (per metre of depth) of its last increment; averaged over the landed earlier drops."""
+        n = mean.shape[0]
+        d = np.maximum(deepest, 0)[..., None]
+        depth = self.depth_sum_m[:, earlier] / np.maximum(count, 1.0)
+        z_last = np.take_along_axis(depth, d, axis=2)[..., 0]
+        x_last = np.take_along_axis(mean, d[..., None], axis=2)[:, :, 0]
+        # the bin above the deepest with data (or the release, at depth 0 and no displacement)
+        idx = np.where(has, np.arange(self.bins), -1)
+        idx = np.where(np.arange(self.bins) < d, idx, -1).max(axis=2)
+        z_prev = np.where(idx >= 0, np.take_along_axis(depth, np.maximum(idx, 0)[..., None], axis=2)[..., 0], 0.0)
+        x_prev = np.where((idx >= 0)[..., None],
+                          np.take_along_axis(mean, np.maximum(idx, 0)[..., None, None], axis=2)[:, :, 0], 0.0)  # fmt: skip
+        rest = self.floor_m[:, earlier]
+        ok = (deepest >= 0) & np.isfinite(rest) & (z_last > z_prev)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rate = (x_last - x_prev) / (z_last - z_prev)[..., None]
+            extra = np.where(ok[..., None], rate * np.maximum(rest - z_last, 0.0)[..., None], 0.0)
+        landed = ok.sum(axis=1)
+        return np.where((landed > 0)[:, None], extra.sum(axis=1) / np.maximum(landed, 1)[:, None], np.zeros((n, 2)))
 
     def after(self, state, params) -> None:
         """After a step: update the filters with the step's fixes; record touchdown estimates; bin new fixes."""
@@ -145,5 +171,8 @@ class ShipTracker:
                 b = np.minimum((depth / self.bin_m).astype(np.int64), self.bins - 1)
                 displacement = params.target_m[j] + o[:, 0:2] - self.release_m[i, j]
                 np.add.at(self.sum_m, (i, j, b), displacement)
+                np.add.at(self.depth_sum_m, (i, j, b), depth)
                 np.add.at(self.count, (i, j, b), 1.0)
                 self.seen[new] = fixes[new]
+            rest = (veh.status == LANDED) & np.isnan(self.floor_m)
+            self.floor_m[rest] = veh.depth_m[rest]

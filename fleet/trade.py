@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from fleet.scenario import Scenario, validate_data
-from fleet.scenario.compose import Composed, overlay, read_composed
+from fleet.scenario.compose import Composed, _absolute_files, overlay, read_composed
 from fleet.scenario.trade_schema import Trade
 from fleet.scenario.yamlio import InputError, apply_overrides, locate, read_yaml
 from fleet.scoring import poisson_ci
@@ -68,7 +68,7 @@ def build_trade_cells(trade: Trade, path: str | Path) -> list[TradeCell]:
     _, lines = read_yaml(path)
     seas: list[tuple[str, Composed]] = []
     for i, sea in enumerate(trade.seas):
-        seas.append((Path(sea).stem, _read(path, sea, ("seas", i), lines)))
+        seas.append((Path(sea).stem, _read(path, sea, ("seas", i), lines, sea=True)))
     cells = []
     for i, entry in enumerate(trade.entries):
         loc = ("concepts", i) if isinstance(trade.concepts[i], str) else ("concepts", i, "file")
@@ -87,14 +87,27 @@ def build_trade_cells(trade: Trade, path: str | Path) -> list[TradeCell]:
             key = cell_key(sc, trade.trials, trade.seed)
             values = {"concept": entry.name, "sea": sea_name}
             cells.append(TradeCell(entry.name, sea_name, Cell(len(cells), values, sc, key)))
+    tolerances = {c.cell.scenario.scoring.tolerance_m for c in cells}
+    if len(tolerances) > 1:
+        raise InputError(str(path), locate(("concepts",), lines), "concepts", "every concept must score with the "
+                         f"same scoring.tolerance_m (the recommendation's criterion), got {sorted(tolerances)}")  # fmt: skip
     return cells
 
 
-def _read(trade_path: Path, name: str, loc: tuple, lines: dict) -> Composed:
+def _read(trade_path: Path, name: str, loc: tuple, lines: dict, sea: bool = False) -> Composed:
     file = (trade_path.parent / name).resolve()
     if not file.is_file():
         raise InputError(str(trade_path), locate(loc, lines), ".".join(map(str, loc)), f"file not found: {file}")
-    return read_composed(file)
+    out = read_composed(file)
+    if not isinstance(out.data, dict):
+        raise InputError(str(file), 1, "(root)", "expected a mapping at the top level")
+    if sea:
+        extra = sorted(k for k in out.data if k not in ("ocean", "schema_version"))
+        if extra:
+            raise InputError(str(file), out.lines.get((extra[0],)), extra[0],
+                             "a sea holds only `ocean` (the vehicles, navigation and plan are the concept's)")  # fmt: skip
+        _absolute_files(out.data, file.parent)
+    return out
 
 
 def run_trade(trade: Trade, path: str | Path, out_dir: str | Path, workers: int = 1, scheduler: str | None = None,
@@ -227,18 +240,49 @@ def ranking(frame, column: str, interval: str | None, lower: bool) -> tuple[list
     rows = frame[frame[column].notna() & (frame[column].abs() < math.inf)].sort_values(column, ascending=lower)
     order = list(rows["concept"])
     ties = []
-    if interval is not None:
-        cis = list(rows[interval])
-        for a in range(len(order) - 1):
+    values = list(rows[column])
+    cis = list(rows[interval]) if interval is not None else [None] * len(order)
+    for a in range(len(order) - 1):
+        if _same(values[a], values[a + 1]):
+            ties.append((order[a], order[a + 1]))
+        elif cis[a] is not None:
             (lo_a, hi_a), (lo_b, hi_b) = cis[a], cis[a + 1]
             if not any(math.isnan(x) for x in (lo_a, hi_a, lo_b, hi_b)) and lo_b <= hi_a and lo_a <= hi_b:
                 ties.append((order[a], order[a + 1]))
     return order, ties
 
 
-def _best(frame, column: str) -> str | None:
-    rows = frame[frame[column].notna() & (frame[column] < math.inf)]
-    return None if rows.empty else str(rows.sort_values(column).iloc[0]["concept"])
+#: Values this close (relative) are the same number: concepts that change nothing the criterion sees.
+SAME = 1e-6
+
+
+def _same(a: float, b: float) -> bool:
+    return abs(a - b) <= SAME * max(abs(a), abs(b), 1e-300)
+
+
+def _eligible(frame):
+    """Concepts that placed at least :data:`MIN_PLACED` targets within tolerance (their cost means something)."""
+    placed = (frame["p_placed_within_tolerance"] * frame["landers"]).round()
+    return frame[(placed >= MIN_PLACED) & (frame["cost_per_placed_lander_usd"] < math.inf)]
+
+
+def _ranked(frame, column: str) -> list[str]:
+    """Eligible concepts, best (lowest ``column``) first, those of the same value as one label."""
+    rows = _eligible(frame)
+    return _tie_labels(sorted(zip(rows[column], rows["concept"], strict=True)))
+
+
+def _tie_labels(pairs: list[tuple[float, str]]) -> list[str]:
+    """Sorted (value, name) pairs as labels, ``A (tied with B, C)`` where values are the same."""
+    groups: list[list[str]] = []
+    last = None
+    for value, name in pairs:
+        if groups and _same(value, last):
+            groups[-1].append(name)
+        else:
+            groups.append([name])
+            last = value
+    return [g[0] + (f" (tied with {', '.join(g[1:])})" if len(g) > 1 else "") for g in groups]
 
 
 def report(trade: Trade, frame, cells: list[TradeCell], summaries: list[dict], figures: dict[str, str]) -> str:
@@ -284,6 +328,10 @@ def report(trade: Trade, frame, cells: list[TradeCell], summaries: list[dict], f
             never = [c for c, v in zip(part["concept"], part[column], strict=True) if v == math.inf]
             if never:
                 text += f"; none placed: {', '.join(never)}"
+            if column == "cost_per_placed_lander_usd":
+                few = sorted(set(order) - set(_eligible(part)["concept"]))
+                if few:
+                    text += f" (fewer than {MIN_PLACED} placed, not rankable: {', '.join(few)})"
             lines.append(f"- {label}: {text}")
         lines.append("")
     lines += _recommendation(trade, frame, seas, summaries, cells, tol)
@@ -300,68 +348,73 @@ MIN_PLACED = 10
 
 
 def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
-    best = {sea: _best(frame[frame["sea"] == sea], "cost_per_placed_lander_usd") for sea in seas}
+    crit = "cost_per_placed_lander_usd"
     lines = ["## Recommendation", "",
              f"Criterion: the cost of one lander placed within {tol:g} m (ship days at the stated day rate, "
-             "expendables, recoveries and retries included; `cost_per_placed_lander_usd`)."]  # fmt: skip
+             "expendables, recoveries and retries included; `cost_per_placed_lander_usd`), among concepts that "
+             f"placed at least {MIN_PLACED} targets within it (fewer cannot be ranked)."]  # fmt: skip
+    best: dict[str, str | None] = {}
     for sea in seas:
         part = frame[frame["sea"] == sea]
-        b = best[sea]
-        if b is None:
-            lines.append(f"- {sea}: no concept places a lander within {tol:g} m in these trials.")
-            continue
-        row = part[part["concept"] == b].iloc[0]
-        others = part[(part["concept"] != b) & (part["cost_per_placed_lander_usd"] < math.inf)]
-        second = others.sort_values("cost_per_placed_lander_usd").iloc[0] if len(others) else None
-        gap = (f"; next {second['concept']} at {_fmt(second['cost_per_placed_lander_usd'])} USD"
-               if second is not None else "")  # fmt: skip
-        placed = int(round(row["p_placed_within_tolerance"] * row["landers"]))
-        if placed < MIN_PLACED:
-            lines.append(f"- {sea}: undecided: the cheapest, {b}, placed {placed} of {row['landers']} targets within "
-                         f"{tol:g} m, too few (fewer than {MIN_PLACED}) to rank concepts by; no concept meets the "
-                         "tolerance on this sea.")  # fmt: skip
+        ranked = _ranked(part, crit)
+        if not ranked:
             best[sea] = None
+            lines.append(f"- {sea}: undecided: no concept placed {MIN_PLACED} or more targets within {tol:g} m.")
             continue
-        lines.append(f"- {sea}: **{b}**, {_fmt(row['cost_per_placed_lander_usd'])} USD per placed lander "
-                     f"(placed within {tol:g} m after retries: {placed} of {row['landers']} targets){gap}.")  # fmt: skip
-    winners = set(b for b in best.values() if b is not None)
+        b = ranked[0].split(" (tied")[0]
+        best[sea] = ranked[0]
+        row = part[part["concept"] == b].iloc[0]
+        placed = int(round(row["p_placed_within_tolerance"] * row["landers"]))
+        nxt = ""
+        if len(ranked) > 1:
+            n2 = ranked[1].split(" (tied")[0]
+            nxt = f"; next {ranked[1]} at {_fmt(float(part.loc[part['concept'] == n2, crit].iloc[0]))} USD"
+        lines.append(f"- {sea}: **{ranked[0]}**, {_fmt(row[crit])} USD per placed lander (placed within {tol:g} m "
+                     f"after retries: {placed} of {row['landers']} targets){nxt}.")  # fmt: skip
+    winners = {b for b in best.values() if b is not None}
     if len(winners) == 1 and all(b is not None for b in best.values()):
         lines.append(f"\nThe recommendation, **{winners.pop()}**, is the same on every sea of this trade.")
     elif winners:
         lines.append("\nThe sea changes the recommendation: "
-                     + ", ".join(f"{s}: {b or 'undecided'}" for s, b in best.items()) + ".")
+                     + ", ".join(f"{s}: {b or 'undecided'}" for s, b in best.items()) + ".")  # fmt: skip
     # landing upright is the study's other requirement: the criterion counts placement only
+    legged = {c.concept for c in cells if all(g.body.kind == "lander_legs" for g in c.cell.scenario.fleet.values())}
     for sea in seas:
-        b = best[sea]
-        if b is None:
+        if best[sea] is None:
             continue
+        b = best[sea].split(" (tied")[0]
         part = frame[frame["sea"] == sea]
         up = float(part.loc[part["concept"] == b, "p_upright"].iloc[0])
         if up < UPRIGHT_NEED:
-            ok = part[(part["p_upright"] >= UPRIGHT_NEED) & (part["cost_per_placed_lander_usd"] < math.inf)]
-            alt = ok.sort_values("cost_per_placed_lander_usd").iloc[0] if len(ok) else None
+            ok = _eligible(part)
+            ok = ok[ok["p_upright"] >= UPRIGHT_NEED]
+            alt = _ranked(ok, crit) if len(ok) else []
+            if alt:
+                a = ok[ok["concept"] == alt[0].split(" (tied")[0]].iloc[0]
+                text = (f"{alt[0]} at {_fmt(a[crit])} USD per placed lander (P(upright) {_fmt(a['p_upright'])}).")
+            else:
+                text = f"none of these placed {MIN_PLACED} or more."
+            hint = "" if b in legged else " Legs on the recommended body would be the next concept to simulate."
             lines.append(f"On {sea}, {b} lands upright with P = {_fmt(up)}; if the survey needs landers upright "
-                         f"(P >= {UPRIGHT_NEED:g}), the cheapest that are is "
-                         + (f"{alt['concept']} at {_fmt(alt['cost_per_placed_lander_usd'])} USD per placed lander "
-                            f"(P(upright) {_fmt(alt['p_upright'])})." if alt is not None else "none of these.")
-                         + " Legs on the recommended body would be the next concept to simulate.")  # fmt: skip
-    # the tolerance: the same criterion at every reported radius
-    radii = sorted({r for s in summaries for r in s.get("operations_by_radius", {})}, key=float)
-    for r in radii:
+                         f"(P >= {UPRIGHT_NEED:g}), the cheapest that are is {text}{hint}")  # fmt: skip
+    # the tolerance: the same criterion at every radius every cell reports
+    radii = set.intersection(*(set(s.get("operations_by_radius", {})) for s in summaries)) if summaries else set()
+    for r in sorted(radii, key=float):
         if float(r) == tol:
             continue
-        alt = {}
+        alt: dict[str, str | None] = {}
         for sea in seas:
-            costs = [(s["operations_by_radius"][r]["cost_per_lander_usd"] / p, c.concept)
-                     for c, s in zip(cells, summaries, strict=True) if c.sea == sea
-                     for p in [s["operations_by_radius"][r]["p_placed_within_tolerance"]]
-                     if p * s["trials"] * s["operations_by_radius"][r]["targets_per_trial"] >= MIN_PLACED]  # fmt: skip
-            alt[sea] = min(costs)[1] if costs else None
+            rows = [(c.concept, s["operations_by_radius"][r]) for c, s in zip(cells, summaries, strict=True)
+                    if c.sea == sea]  # fmt: skip
+            costs = [(o["cost_per_lander_usd"] / o["p_placed_within_tolerance"], name) for name, o in rows
+                     if round(o["p_placed_within_tolerance"] * o["targets_per_trial"] * trade.trials) >= MIN_PLACED]
+            labels = _tie_labels(sorted(costs))
+            alt[sea] = labels[0] if labels else None
         changed = [s for s in seas if alt[s] != best[s]]
         if changed:
             lines.append(f"With a {float(r):g} m tolerance instead, the best concept becomes "
-                         + ", ".join(f"{alt[s] or 'none'} on {s}" for s in changed) + ": the tolerance is an assumption "
-                         "that changes the recommendation.")  # fmt: skip
+                         + ", ".join(f"{alt[s] or 'undecided'} on {s}" for s in changed)
+                         + ": the tolerance is an assumption that changes the recommendation.")  # fmt: skip
         else:
             lines.append(f"With a {float(r):g} m tolerance the recommendation is unchanged on every sea.")
     lines += ["", "Assumptions (each stated in its concept or site file, with its source): the ship's day rate "
@@ -375,13 +428,15 @@ def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
 
 def _adaptive(cells, summaries) -> list[str]:
     by = {(c.concept, c.sea): s for c, s in zip(cells, summaries, strict=True)}
-    pairs = [(c, c.split("+")[0]) for c, _ in by if c.endswith("+adaptive")]
+    pairs = [(c, c.removesuffix("+adaptive")) for c, _ in by if c.endswith("+adaptive")]
     pairs = list(dict.fromkeys(pairs))
     if not pairs:
         return []
+    rows = len(by[next(iter(by))].get("error_by_drop_m", [])) or 2
+    half = rows // 2
     lines = ["## Adaptive aiming", "",
-             "Mean landing error (m, 95 % interval over trials) of the first and second half of each row (drops 1-4 "
-             "and 5-8 of a row of 8), with "
+             f"Mean landing error (m, 95 % interval over trials) of the first and second half of each row (drops "
+             f"1-{half} and {half + 1}-{rows} of a row of {rows}), with "
              "`deployment.release: adaptive` and without it. The verdict column compares the second half with "
              "adaptive aiming against its own first half and against the same drops without it; 'lower' only "
              "where the 95 % intervals do not overlap.", "",
@@ -401,6 +456,7 @@ def _adaptive(cells, summaries) -> list[str]:
             above_plain = s2[1] > w[2]
             verdict = ("lower than both" if below_own and below_plain else
                        "lower than its first half only" if below_own else
+                       "lower than without only" if below_plain else
                        "higher than without" if above_plain else "not distinguishable from without")  # fmt: skip
             lines.append(f"| {plain} | {sea} | {_ci(f[0], f[1:])} | {_ci(s2[0], s2[1:])} | {_ci(w[0], w[1:])} | "
                          f"{100 * cut:.0f} % | {verdict} |")  # fmt: skip

@@ -89,6 +89,9 @@ class Episodes:
                 raise ValueError("ship_agent needs navigation.timing 'two_way' (the ship chooses whom to "
                                  f"interrogate), not {scenario.navigation.timing!r}")  # fmt: skip
             scenario = load(scenario, {"navigation.scheduler": Scheduler.directed.name})
+        from fleet.engine import _require_rollout_only
+
+        _require_rollout_only(scenario)
         self.scenario = controlled(scenario, controlled_groups)
         self.params = build_params(self.scenario)
         p = self.params

@@ -3,7 +3,7 @@
 * ``trade_scatter.png``: landing errors of every concept (rows) on every sea
   (columns), all panels on one scale, with the 5 m and 50 m circles;
 * ``trade_bars.png``: RMS landing error and cost per placed lander per
-  concept, one bar per sea, with 95 % intervals where the table has them;
+  concept, one bar per sea (log scale; the intervals are in the report);
 * ``trade_ranking.png``: each concept's rank by cost per placed lander on
   each sea (does the sea change the ranking?);
 * ``trade_adaptive.png``: mean landing error against drop index, with and
@@ -118,7 +118,7 @@ def _ranking(plt, frame, cells, summaries):
 
 def _adaptive(plt, frame, cells, summaries):
     by = {(c.concept, c.sea): s for c, s in zip(cells, summaries, strict=True)}
-    pairs = list(dict.fromkeys((c, c.split("+")[0]) for c, _ in by if c.endswith("+adaptive")))
+    pairs = list(dict.fromkeys((c, c.removesuffix("+adaptive")) for c, _ in by if c.endswith("+adaptive")))
     if not pairs:
         return None
     seas = list(dict.fromkeys(s for _, s in by))

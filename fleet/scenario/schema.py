@@ -582,9 +582,9 @@ class Scenario(_Strict):
         if d.release == "adaptive":
             laws = {g.control.law for g in self.fleet.values()} & {Law.pursuit.name, Law.kalman.name, Law.external.name}
             if laws:
-                raise ValueError(f"release 'adaptive' moves the release point per trial, which the "
-                                 f"{sorted(laws)[0]} law's prior does not follow yet: use proportional_angle, "
-                                 "filtered or none")  # fmt: skip
+                who = "an outside policy" if sorted(laws)[0] == Law.external.name else f"the {sorted(laws)[0]} law"
+                raise ValueError(f"release 'adaptive' moves the release point per trial, which {who} does not "
+                                 "follow yet: use proportional_angle, filtered or none")  # fmt: skip
         return self
 
     @property

@@ -60,7 +60,9 @@ def test_figure_2_4_at_least_one_of_n_within_r(cells):
     sc = cells[("03_simultaneous", "study")]
     n_per = sc.deployment.per_target
     land = _run(sc, 200).landings
-    closest = land[land["kept"]]["error_m"].to_numpy()
+    land = land.assign(target=land["vehicle"] // n_per)
+    closest = land.groupby(["trial", "target"])["error_m"].min().to_numpy()  # the truly closest of the N
+    assert closest.size == 200 * sc.vehicles_per_trial // n_per
     sigma = _analytic_sigma(sc)
     for r in (25.0, 50.0, 100.0):
         p = 1.0 - math.exp(-(r**2) / (2 * sigma**2))
@@ -146,3 +148,17 @@ def test_adaptive_aiming_neither_helps_nor_hurts_on_the_white_sea(cells):
     # the two means agree within the sum of their half-widths, and within 10 % of each other
     assert abs(second[0] - second_plain[0]) < (second[2] - second[1]) / 2 + (second_plain[2] - second_plain[1]) / 2
     assert second[0] == pytest.approx(second_plain[0], rel=0.10)
+
+
+def test_the_ship_keeps_the_body_it_believes_closest(cells):
+    """With tracking, the kept body is the closest by the ship's estimate: sometimes not the truly closest."""
+    sc = cells[("03_simultaneous", "study")]
+    land = _run(sc, 100).landings
+    land = land.assign(target=land["vehicle"] // sc.deployment.per_target)
+    by = land.groupby(["trial", "target"])
+    kept = land[land["kept"]].set_index(["trial", "target"])
+    est = np.hypot(land["estimate_x_m"] - land["target_x_m"], land["estimate_y_m"] - land["target_y_m"])
+    believed = land.assign(est=est).loc[lambda f: f.groupby(["trial", "target"])["est"].idxmin()]
+    assert (believed["vehicle"].to_numpy() == kept["vehicle"].to_numpy()).all()
+    truly = by["error_m"].min().to_numpy()
+    assert (kept["error_m"].to_numpy() >= truly).all() and (kept["error_m"].to_numpy() > truly).any()

@@ -43,7 +43,8 @@ def test_ship_time_of_an_untracked_row_is_the_drop_span_plus_surveys_and_retries
     out = operations_summary(sc, error, landed, np.broadcast_to(landing, (n, v)), drop, np.ones((n, v), bool))
     ops, retry = sc.operations, sc.deployment.retry
     row = max(ops.drop_s * v, drop[-1] + ops.drop_s)
-    failure = retry.recovery_s + retry.redeploy_s + ops.survey_s  # the ship leaves: no wait for the descent
+    # recover the miss, redeploy, wait for the retry to land (4000 s here), survey it: the ship does not track
+    failure = retry.recovery_s + retry.redeploy_s + 4000.0 + ops.survey_s
     # trials 0..3 start deployments needing 0, 2 (trials 1, 2 fail; 3 fails too: capped), 2, 1 retries
     retried = np.array([0, 2, 2, 1])
     want = (row / v + ops.survey_s + retried * failure).mean() / 3600

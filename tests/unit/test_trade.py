@@ -144,3 +144,69 @@ def test_validate_takes_trade_sweep_and_scenario_files_and_names_fragments():
     assert r.exit_code == 0 and "sweep: " in r.output, r.output
     r = runner.invoke(app, ["validate", str(SEAS / "study.yaml")])
     assert r.exit_code == 2 and r.stderr.count("\n") == 1 and "fragment" in r.stderr, r.stderr
+
+
+def test_a_sea_holds_only_ocean_and_must_be_a_mapping(tmp_path):
+    for text, field in (("ocean: {depth_m: 3000}\nfleet: {lander: {count: 3}}\n", "fleet"), ("- 1\n- 2\n", "(root)")):
+        sea = tmp_path / "sea.yaml"
+        sea.write_text(text)
+        p = tmp_path / "trade.yaml"
+        p.write_text(f"schema_version: 2\nname: t\nconcepts: [{CONCEPTS / '00_reference_lander.yaml'}]\nseas: [{sea}]\n")
+        err = _one_line_exit_2(["trade", str(p), "--out", str(tmp_path / "o")], sea)
+        assert f": {field}: " in err
+
+
+def test_concepts_must_share_the_tolerance(tmp_path):
+    p = tmp_path / "trade.yaml"
+    p.write_text(f"schema_version: 2\nname: t\nconcepts:\n  - {CONCEPTS / '00_reference_lander.yaml'}\n"
+                 f"  - {{file: {CONCEPTS / '05_glider.yaml'}, set: {{scoring.tolerance_m: 50.0}}}}\n"
+                 f"seas: [{SEAS / 'study.yaml'}]\n")  # fmt: skip
+    err = _one_line_exit_2(["trade", str(p), "--out", str(tmp_path / "o")], p)
+    assert "scoring.tolerance_m" in err
+
+
+def test_tracking_and_adaptive_refuse_the_step_loop_and_the_environments():
+    from fleet import engine
+    from fleet.env.glider_fleet_v0 import parallel_env
+    from fleet.scenario import load_scenario
+
+    for over in ({}, {"deployment.release": "adaptive", "deployment.tracking": False}):
+        sc = load_scenario(CONCEPTS / "01_tracking.yaml", overrides=over)
+        with pytest.raises(ValueError, match="runs in rollouts"):
+            engine.start(sc, trials=2)
+    with pytest.raises(ValueError, match="runs in rollouts"):
+        parallel_env(load_scenario(CONCEPTS / "07_combination.yaml"))
+
+
+def test_evaluate_on_an_adaptive_scenario_is_one_line(tmp_path):
+    err = _one_line_exit_2(["evaluate", "kalman", str(CONCEPTS / "05_glider.yaml"), "--set",
+                            "deployment.release=adaptive", "--out", str(tmp_path / "o")], "")  # fmt: skip
+    assert "adaptive" in err and "Traceback" not in err
+
+
+def test_ranking_ties_equal_values_and_overlapping_intervals():
+    from fleet.trade import ranking
+
+    frame = pd.DataFrame({"concept": ["a", "b", "c", "d"], "x": [1.0, 1.0 + 1e-9, 2.0, 5.0],
+                          "x_ci": [[0.9, 1.1], [0.95, 1.05], [1.9, 2.1], [1.95, 6.0]]})  # fmt: skip
+    order, ties = ranking(frame, "x", None, True)
+    assert order == ["a", "b", "c", "d"] and ties == [("a", "b")]  # equal values tie without intervals
+    order, ties = ranking(frame, "x", "x_ci", True)
+    assert ties == [("a", "b"), ("c", "d")]
+
+
+def test_adaptive_verdicts_follow_from_the_intervals():
+    from fleet.trade import TradeCell, _adaptive
+
+    def summ(first, second):
+        return {"error_drop_halves_m": {"first": first, "second": second}, "error_by_drop_m": [[0, 0, 0]] * 8}
+
+    cells = [TradeCell("x", "s", None), TradeCell("x+adaptive", "s", None)]
+    cases = [([100, 90, 110], [45, 35, 55], [100, 90, 110], "lower than both"),
+             ([50, 40, 60], [45, 35, 55], [100, 90, 110], "lower than without only"),
+             ([100, 90, 110], [45, 35, 55], [46, 36, 56], "lower than its first half only"),
+             ([50, 40, 60], [80, 70, 90], [50, 45, 55], "higher than without"),
+             ([50, 40, 60], [50, 40, 60], [52, 42, 62], "not distinguishable from without")]  # fmt: skip
+    for first, second, without, verdict in cases:
+        text = "\n".join(_adaptive(cells, [summ(first, without), summ(first, second)]))
+        assert text.rstrip().endswith(f"| {verdict} |"), (verdict, text.splitlines()[-2:])
