@@ -391,12 +391,13 @@ def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
             alt = _ranked(ok, crit) if len(ok) else []
             if alt:
                 a = ok[ok["concept"] == alt[0].split(" (tied")[0]].iloc[0]
-                text = (f"{alt[0]} at {_fmt(a[crit])} USD per placed lander (P(upright) {_fmt(a['p_upright'])}).")
+                text = (f"the cheapest concept that does is {alt[0]} at {_fmt(a[crit])} USD per placed lander "
+                        f"(P(upright) {_fmt(a['p_upright'])}).")  # fmt: skip
             else:
-                text = f"none of these placed {MIN_PLACED} or more."
+                text = f"no concept that does placed {MIN_PLACED} or more targets within {tol:g} m."
             hint = "" if b in legged else " Legs on the recommended body would be the next concept to simulate."
             lines.append(f"On {sea}, {b} lands upright with P = {_fmt(up)}; if the survey needs landers upright "
-                         f"(P >= {UPRIGHT_NEED:g}), the cheapest that are is {text}{hint}")  # fmt: skip
+                         f"(P >= {UPRIGHT_NEED:g}), {text}{hint}")  # fmt: skip
     # the tolerance: the same criterion at every radius every cell reports
     radii = set.intersection(*(set(s.get("operations_by_radius", {})) for s in summaries)) if summaries else set()
     for r in sorted(radii, key=float):
