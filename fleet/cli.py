@@ -464,7 +464,9 @@ def sweep(
     scheduler: str | None = typer.Option(
         None, "--scheduler", help="Dask scheduler: tcp://HOST:PORT, or local-dask for a local cluster."
     ),
-    set_: list[str] = typer.Option([], "--set", help="Override a sweep field: dotted.path=value."),
+    set_: list[str] = typer.Option([], "--set", help="Override a sweep field: dotted.path=value "
+                                   "(an axis: grid.PATH=[...], zip.PATH=[...])."),  # fmt: skip
+    dry_run: bool = typer.Option(False, "--dry-run", help="Print the cell count and an estimated time; run nothing."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
 ) -> None:
     """Run every cell of a sweep (resumable); write DIR/results.parquet."""
@@ -473,11 +475,13 @@ def sweep(
 
     try:
         sw = load_sweep(sweep_file, overrides=set_)
-        build_cells(sw, sweep_file)  # validate every cell before running any
+        cells = build_cells(sw, sweep_file)  # validate every cell before running any
     except InputError as err:
         _fail(err)
-    _check_out(out)
     workers = workers or os.cpu_count() or 1
+    if _plan(cells, out, workers, dry_run, quiet):
+        return
+    _check_out(out)
     start = time.perf_counter()
     try:
         with _interruptible(f"the finished cells are kept in {out}; run the same command to resume"), \
@@ -489,6 +493,25 @@ def sweep(
         typer.echo(f"wrote {path} ({time.perf_counter() - start:.1f} s)")
 
 
+def _plan(cells, out: Path, workers: int, dry_run: bool, quiet: bool) -> bool:
+    """Say how many cells there are and how many a rerun reuses; with ``dry_run`` add an estimated time and
+    return True (run nothing)."""
+    from fleet.sweep import estimate_seconds, pending_cells
+
+    todo = pending_cells(cells, out / "cells")
+    if dry_run:
+        typer.echo(f"cells: {len(cells)}")
+        if todo < len(cells):
+            typer.echo(f"finished already: {len(cells) - todo} (in {out / 'cells'}); to run: {todo}")
+        left = [c for c in cells if not (out / "cells" / f"{c.key}.json").exists()]
+        typer.echo(f"estimated time: {estimate_seconds(left, workers):.0f} s on {workers} worker(s) "
+                   "(from one cell at 10 trials; compiling not included)")  # fmt: skip
+        return True
+    if not quiet and todo < len(cells):
+        typer.echo(f"reusing {len(cells) - todo} of {len(cells)} finished cells in {out / 'cells'}; running {todo}")
+    return False
+
+
 @app.command()
 def trade(
     trade_file: Path = typer.Argument(..., help="Trade YAML file (concepts x seas), e.g. scenarios/trade/table_2_1.yaml."),
@@ -498,6 +521,7 @@ def trade(
         None, "--scheduler", help="Dask scheduler: tcp://HOST:PORT, or local-dask for a local cluster."
     ),
     set_: list[str] = typer.Option([], "--set", help="Override a trade field: dotted.path=value (e.g. trials=50)."),
+    dry_run: bool = typer.Option(False, "--dry-run", help="Print the cell count and an estimated time; run nothing."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
 ) -> None:
     """Compare deployment concepts on the same seas and seeds; write DIR/trade.parquet, report.md and figures."""
@@ -509,8 +533,10 @@ def trade(
         cells = build_trade_cells(tr, trade_file)  # validate every cell before running any
     except InputError as err:
         _fail(err)
-    _check_out(out)
     workers = workers or os.cpu_count() or 1
+    if _plan([c.cell for c in cells], out, workers, dry_run, quiet):
+        return
+    _check_out(out)
     start = time.perf_counter()
     if not quiet:
         typer.echo(f"{tr.name}: {len(cells)} cells ({len(tr.entries)} concepts x {len(tr.seas)} seas), "

@@ -223,6 +223,25 @@ def _side_by_side(rows: list[dict], model: str) -> list[str]:
     return lines
 
 
+def chance_floor(cells: int, p: float = 0.95, level: float = 0.01) -> int:
+    """Fewest cells inside their 95 % band that chance allows at ``level``: the ``level`` quantile of
+    Binomial(cells, p) (each published cell falls inside with probability p if both agree)."""
+    from scipy.stats import binom
+
+    return int(binom.ppf(level, cells, p))
+
+
+def _verdict(inside: int, cells: int, model: str) -> str:
+    """The verdict sentence for one table, from its count of published cells inside the band."""
+    floor = chance_floor(cells)
+    if inside >= floor:
+        return (f"- Verdict: the published {model} table agrees with ours: {inside} of {cells} cells inside, and "
+                f"chance alone leaves at least {floor} inside with 99 % probability; the differences are the "
+                "scatter of 100-trial estimates.")  # fmt: skip
+    return (f"- Verdict: the published {model} table does **not** agree with ours: {inside} of {cells} cells "
+            f"inside, fewer than the {floor} that chance leaves inside with 99 % probability.")  # fmt: skip
+
+
 def report(rows: list[dict], trials: int, seed: int) -> str:
     """The markdown report: published vs ours vs analytic, and a plain verdict."""
     out = [
@@ -253,24 +272,27 @@ def report(rows: list[dict], trials: int, seed: int) -> str:
                 sub = [r for r in an if r["analytic_kind"] == kind and r["analytic_sigma_E_m"] > 0]
                 if sub:
                     ratios = [r["sigma_E_m"] / r["analytic_sigma_E_m"] for r in sub]
+                    gains_run = ", ".join(f"{k:g}" for k in sorted({r["K"] for r in sub}))
                     out.append(
                         f"- {label}: ours / analytic from {min(ratios):.3f} to {max(ratios):.3f} "
-                        f"over {len(sub)} cells (all gains run)."
+                        f"over {len(sub)} cells (K = {gains_run})."
                     )
-            out.append(
-                f"- Verdict: {'the simulator agrees with the published basic table' if inside >= 23 else 'the published basic table disagrees with ours in more cells than chance allows'}; "
-                "the differences are the scatter of 100-trial estimates."
-            )
+            out.append(_verdict(inside, len(sel), "basic"))
             out.append("")
         else:
             ratio = [r["published_sigma_E_m"] / r["sigma_E_m"] for r in sel if r["sigma_E_m"] > 0]
+            out.append(_verdict(inside, len(sel), "extended"))
+            basic = {(r["sigma_alpha_deg"], r["sigma_w_mps"]): r["sigma_E_m"] for r in rows
+                     if r["model"] == "basic" and r["K"] == 1.0}  # fmt: skip
+            vs = [r["sigma_E_m"] / basic[(r["sigma_alpha_deg"], r["sigma_w_mps"])] for r in sel
+                  if basic.get((r["sigma_alpha_deg"], r["sigma_w_mps"]), 0) > 0]  # fmt: skip
+            if ratio:
+                out.append(f"- Published / ours ranges from {min(ratio):.2f} to {max(ratio):.2f}. We report the "
+                           "equations' result (docs/models.md 3.2) and do not tune the model to the published column.")  # fmt: skip
+            if vs:
+                out.append(f"- Our extended / our basic model, cell by cell: {min(vs):.2f} to {max(vs):.2f} (the 26.6 s "
+                           "filter lag is short beside a control time constant of thousands of seconds).")  # fmt: skip
             out += [
-                f"- Verdict: the published extended table does **not** follow from the published "
-                f"equations (docs/models.md 3.2). Implemented as written, the extended model lands "
-                f"close to the basic model: the 26.6 s filter lag is short beside the control "
-                f"time constant of thousands of seconds. Published / ours ranges from "
-                f"{min(ratio):.2f} to {max(ratio):.2f}. We report the equations' result and do "
-                f"not tune the model to the published column.",
                 "- Our 2-D extended model saturates the horizontal speed's magnitude and takes "
                 "the dive rate from it; the thesis model is 1-D. Early in the descent, where "
                 "saturation acts, this differs slightly from two independent 1-D models.",

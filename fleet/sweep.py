@@ -54,8 +54,75 @@ def load_sweep(path: str | Path, overrides: list[str] | dict[str, Any] | None = 
     source = str(path)
     data, lines = read_yaml(path)
     data = migrate_sweep(data, source)
-    data, touched = apply_overrides(data, overrides, source)
-    return validate_data(Sweep, data, source, lines, touched)
+    plain, sections = _section_overrides(overrides)
+    data, touched = apply_overrides(data, plain, source)
+    for section, key, value in sections:  # grid.fleet.g.control.gain=[1, 2]: the axis "fleet.g.control.gain"
+        if isinstance(data, dict):
+            part = data.get(section)
+            data[section] = {**(part if isinstance(part, dict) else {}), key: value}
+            touched.add((section, key))
+    try:
+        return validate_data(Sweep, data, source, lines, touched)
+    except InputError as err:
+        parts = err.field.split(".")
+        if parts[0] in ("grid", "zip") and len(parts) > 1 and "more error" in err.message:  # a bad axis
+            raise InputError(err.source, err.line, err.field, "expected a list of values, {linspace: [start, stop, "
+                             "num]} or {logspace: [start, stop, num]}" + (" (from --set)" if "(from --set)" in
+                                                                         err.message else "")) from None  # fmt: skip
+        raise
+
+
+def pending_cells(cells: list[Cell], cell_dir: Path) -> int:
+    """How many of ``cells`` have no finished file in ``cell_dir`` yet (a rerun reuses the others)."""
+    return sum(not (cell_dir / f"{c.key}.json").exists() for c in cells)
+
+
+def estimate_seconds(cells: list[Cell], workers: int, probe_trials: int = 10) -> float:
+    """Wall time the cells would take on ``workers`` processes: one cell run at ``probe_trials`` trials
+    (after a warm-up for compiling), scaled by each cell's trials x vehicles x steps. An estimate."""
+    import time
+
+    from fleet import engine
+
+    if not cells:
+        return 0.0
+    probe = max(cells, key=lambda c: c.scenario.vehicles_per_trial * c.scenario.max_steps)
+    sc = probe.scenario
+    n = min(probe_trials, sc.trials)
+    engine.run(sc, trials=1, workers=1)  # compile (or load the cache) outside the timing
+    start = time.perf_counter()
+    engine.run(sc, trials=n, workers=1)
+    per = (time.perf_counter() - start) / (n * sc.vehicles_per_trial * sc.max_steps)
+    work = sum(c.scenario.trials * c.scenario.vehicles_per_trial * c.scenario.max_steps for c in cells)
+    return per * work / max(1, min(workers, len(cells)))
+
+
+#: Sweep sections whose keys are dotted scenario paths (``--set grid.PATH=[...]`` sets the axis PATH).
+SECTIONS = ("grid", "zip", "set")
+
+
+def _section_overrides(overrides) -> tuple[Any, list[tuple[str, str, Any]]]:
+    """Split ``--set`` overrides into plain ones and (section, dotted scenario path, value) axis ones."""
+    from fleet.scenario.yamlio import parse_scalar
+
+    if not overrides:
+        return overrides, []
+    items = list(overrides.items()) if isinstance(overrides, dict) else [tuple(o.partition("=")[::2]) for o in overrides]
+    plain, sections = [], []
+    for key, value in items:
+        head, _, rest = str(key).strip().partition(".")
+        if head in SECTIONS and rest:
+            if not isinstance(overrides, dict):
+                try:
+                    value = parse_scalar(value)
+                except ValueError as exc:
+                    raise InputError("--set", None, key, str(exc)) from None
+            sections.append((head, rest, value))
+        else:
+            plain.append((key, value))
+    if isinstance(overrides, dict):
+        return dict(plain), sections
+    return [f"{k}={v}" for k, v in plain], sections
 
 
 def migrate_sweep(data: Any, source: str) -> Any:

@@ -37,6 +37,13 @@ _FRIENDLY = {
 }
 
 
+def _is_type_tag(part) -> bool:
+    """A location part pydantic adds for a union member (``list[union[...]]``, ``Linspace``), not a field."""
+    if not isinstance(part, str):
+        return False
+    return any(c in part for c in "[](),") or part in ("Linspace", "Logspace", "ConceptEntry")
+
+
 def format_validation_error(
     exc: ValidationError,
     source: str,
@@ -52,7 +59,7 @@ def format_validation_error(
     """
     errors = exc.errors(include_url=False)
     err = errors[0]
-    loc = tuple(err["loc"])
+    loc = tuple(p for p in err["loc"] if not _is_type_tag(p))  # no pydantic union tags in what users read
     field = ".".join(str(p) for p in loc) or "(root)"
     msg = _FRIENDLY.get(err["type"], err["msg"])
     if err["type"] == "extra_forbidden" and renamed(loc):

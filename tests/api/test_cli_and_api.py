@@ -102,7 +102,25 @@ def test_reproduce_command(tmp_path):
     assert k1["published_sigma_E_m"].notna().all()
     assert df[df["K"] == 2.0]["published_sigma_E_m"].isna().all()
     report = (tmp_path / "report.md").read_text()
-    assert "Table 3.5" in report and "does **not** follow" in report
+    assert "Table 3.5" in report and "(K = 1, 2)" in report and "all gains run" not in report
+    # each verdict follows from the count in the same report
+    import re
+
+    for inside, cells in re.findall(r"Published figures inside our 100-trial band: \*\*(\d+) of (\d+)\*\*", report):
+        from fleet.reproduce import chance_floor
+
+        agrees = int(inside) >= chance_floor(int(cells))
+        assert (f"{inside} of {cells} cells inside, and chance" in report) == agrees
+    assert "table does **not** agree with ours" in report  # the extended table (the equations do not give it)
+
+
+def test_reproduce_verdicts_are_computed_from_the_counts():
+    from fleet.reproduce import _verdict, chance_floor
+
+    assert chance_floor(25) == 21  # the 1 % quantile of Binomial(25, 0.95)
+    assert "agrees" in _verdict(21, 25, "basic") and "scatter" in _verdict(21, 25, "basic")
+    bad = _verdict(20, 25, "basic")
+    assert "does **not** agree" in bad and "scatter" not in bad
 
 
 def test_python_api(basic_path):

@@ -118,3 +118,27 @@ def test_resume_after_kill_9_equals_uninterrupted_run(tmp_path):
     pd.testing.assert_frame_equal(
         pd.read_parquet(killed / "results.parquet"), pd.read_parquet(clean / "results.parquet"), check_exact=True
     )
+
+
+def test_dotted_set_into_the_grid_sets_an_axis(tmp_path):
+    p = _sweep_file(tmp_path, 10, "[1]", "[0.1]")
+    sw = load_sweep(p, overrides=["grid.fleet.glider.control.gain=[1, 2, 4]", "zip.time.dt_s=[1.0]"])
+    assert [c["fleet.glider.control.gain"] for c in sw.cells()] == [1, 2, 4]
+    assert all(c["time.dt_s"] == 1.0 for c in sw.cells())
+    r = CliRunner().invoke(app, ["validate", str(p), "--set", "grid.fleet.glider.control.gain=3"])
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert "grid.fleet.glider.control.gain: expected a list of values" in r.stderr and "union" not in r.stderr
+
+
+def test_dry_run_counts_cells_and_runs_nothing_and_resume_says_what_it_reused(tmp_path):
+    p = _sweep_file(tmp_path, 10, "[1, 2]", "[0.1, 0.2]")
+    out = tmp_path / "o"
+    r = CliRunner().invoke(app, ["sweep", str(p), "--out", str(out), "--dry-run", "-w", "1"])
+    assert r.exit_code == 0, r.output
+    assert "cells: 4" in r.output.splitlines() and "estimated time:" in r.output
+    assert not out.exists()
+    assert CliRunner().invoke(app, ["sweep", str(p), "--out", str(out), "-q", "-w", "1"]).exit_code == 0
+    edited = tmp_path / "edited.yaml"
+    edited.write_text(p.read_text().replace("[0.1, 0.2]", "[0.1, 0.2, 0.3]"))
+    r = CliRunner().invoke(app, ["sweep", str(edited), "--out", str(out), "-w", "1"])
+    assert r.exit_code == 0 and "reusing 4 of 6 finished cells" in r.output, r.output
