@@ -11,6 +11,68 @@ from fleet.results import Results
 from fleet.scenario import Scenario
 
 
+def shipped_scenarios_dir() -> Path:
+    """Where the shipped scenarios are: the installed package ``fleet.scenarios`` (the repository's scenarios/),
+    or, run from a checkout or an editable install, the repository's scenarios/ itself."""
+    try:
+        return Path(str(files("fleet.scenarios")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parents[1] / "scenarios"
+
+
+def resolve_scenario_path(name: str | Path) -> Path:
+    """A scenario file by path, or a shipped one by its name under scenarios/ (``thesis/basic_kinematic``, with or
+    without ``.yaml``). An existing path always wins; an unknown name comes back as given (the loader says so)."""
+    path = Path(name)
+    if path.exists() or path.is_absolute():
+        return path
+    shipped = shipped_scenarios_dir() / path
+    for candidate in (shipped, shipped.with_name(shipped.name + ".yaml")):
+        if candidate.is_file():
+            return candidate
+    return path
+
+
+def shipped_scenarios() -> list[tuple[str, str, str]]:
+    """(name, kind, one-line description) of every shipped file: scenario, fragment, sweep or trade."""
+    import yaml
+
+    from fleet.scenario import InputError
+    from fleet.scenario.compose import read_composed
+
+    root = shipped_scenarios_dir()
+    out = []
+    for f in sorted(root.rglob("*.yaml")):
+        name = f.relative_to(root).with_suffix("").as_posix()
+        try:
+            data = yaml.safe_load(f.read_text()) or {}
+        except yaml.YAMLError:
+            data = {}
+        if not isinstance(data, dict):
+            data = {}
+        if "concepts" in data:
+            kind = "trade"
+        elif "grid" in data or "zip" in data:
+            kind = "sweep"
+        else:
+            try:
+                kind = "scenario" if "fleet" in read_composed(f).data else "fragment"
+            except InputError:
+                kind = "broken"
+        text = data.get("description") if kind != "fragment" else None
+        if not text:  # the first sentence of the leading comment
+            words = []
+            for ln in f.read_text().splitlines():
+                if not ln.startswith("#"):
+                    break
+                words.append(ln.lstrip("# ").strip())
+                if words[-1].endswith(".") or sum(map(len, words)) > 90:
+                    break
+            text = " ".join(words)
+        out.append((name, kind, " ".join(str(text).split())))
+    return out
+
+
 def default_scenario_path() -> Path:
     """The built-in default scenario (the thesis basic model, sigma_w 0.1, sigma_alpha 0.4)."""
     return Path(str(files("fleet") / "data" / "default.yaml"))

@@ -156,10 +156,10 @@ def _progress(label: str, quiet: bool, unit: str = "trials") -> Iterator:
 
 
 def _load(path: Path | None, overrides: list[str]):
-    from fleet.api import default_scenario_path
+    from fleet.api import default_scenario_path, resolve_scenario_path
     from fleet.scenario import load_scenario
 
-    return load_scenario(path or default_scenario_path(), overrides=overrides)
+    return load_scenario(resolve_scenario_path(path) if path else default_scenario_path(), overrides=overrides)
 
 
 @app.command()
@@ -383,8 +383,10 @@ def validate(
     set_: list[str] = typer.Option([], "--set", help="Override a field: dotted.path=value."),
 ) -> None:
     """Check a scenario, sweep or trade file (every cell of the latter two); exit 2 with a one-line error if bad."""
+    from fleet.api import resolve_scenario_path
     from fleet.scenario.yamlio import read_yaml
 
+    scenario = resolve_scenario_path(scenario)
     try:
         data, _ = read_yaml(scenario)
         kind = "trade" if isinstance(data, dict) and "concepts" in data else \
@@ -410,6 +412,18 @@ def validate(
     except InputError as err:
         _fail(err)
     typer.echo(f"{scenario}: ok ({sc.name}: {sc.vehicles_per_trial} vehicles per trial, {sc.trials} trials)")
+
+
+@app.command()
+def scenarios() -> None:
+    """List the shipped scenarios (run one by name: fleet run thesis/basic_kinematic)."""
+    from fleet.api import shipped_scenarios, shipped_scenarios_dir
+
+    rows = shipped_scenarios()
+    width = max(len(n) for n, _, _ in rows)
+    typer.echo(f"shipped scenarios in {shipped_scenarios_dir()} (fleet run NAME; fragments are bases and seas):")
+    for name, kind, text in rows:
+        typer.echo(f"  {name:<{width}}  {kind:<8}  {text}")
 
 
 @app.command()
@@ -471,8 +485,10 @@ def sweep(
 ) -> None:
     """Run every cell of a sweep (resumable); write DIR/results.parquet."""
 
+    from fleet.api import resolve_scenario_path
     from fleet.sweep import build_cells, load_sweep, run_sweep
 
+    sweep_file = resolve_scenario_path(sweep_file)
     try:
         sw = load_sweep(sweep_file, overrides=set_)
         cells = build_cells(sw, sweep_file)  # validate every cell before running any
@@ -526,8 +542,10 @@ def trade(
 ) -> None:
     """Compare deployment concepts on the same seas and seeds; write DIR/trade.parquet, report.md and figures."""
 
+    from fleet.api import resolve_scenario_path
     from fleet.trade import build_trade_cells, load_trade, run_trade
 
+    trade_file = resolve_scenario_path(trade_file)
     try:
         tr = load_trade(trade_file, overrides=set_)
         cells = build_trade_cells(tr, trade_file)  # validate every cell before running any
