@@ -107,23 +107,71 @@ def _check_memory(scenario, trials: int) -> None:
                          f"use --trials {fit:,} or fewer, or a sweep of smaller runs"))  # fmt: skip
 
 
+#: Seconds into a run after which a growing kernel cache is announced as compiling.
+COMPILE_NOTICE_S = 3.0
+
+
+def _cache_files() -> tuple[Path, int]:
+    from fleet._kernel_cache import cache_dir
+
+    where = cache_dir()
+    try:
+        return where, sum(1 for _ in where.rglob("*.nbi"))
+    except OSError:
+        return where, 0
+
+
+@contextmanager
+def _compile_notice(say) -> Iterator:
+    """One line if numba is compiling (the cache grows in the first seconds): "compiling kernels, once ..."."""
+    import threading
+
+    where, before = _cache_files()
+
+    def check() -> None:
+        if _cache_files()[1] > before:
+            say(f"compiling kernels, once per install and kind of scenario (cached in {where})")
+
+    timer = threading.Timer(COMPILE_NOTICE_S, check)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+
+
 @contextmanager
 def _progress(label: str, quiet: bool, unit: str = "trials") -> Iterator:
-    """A rich progress bar on a terminal; a line every few seconds when piped; silent with --quiet."""
+    """A rich progress bar on a terminal; a line every few seconds when piped; silent with --quiet.
+
+    Either way, a line says so when the first seconds are spent compiling kernels.
+    """
     if quiet:
         yield None
         return
     if not sys.stderr.isatty():
-        last = [0.0]
-
-        def line(done: int, total: int) -> None:
-            now = time.monotonic()
-            if done >= total or now - last[0] >= PIPED_PROGRESS_S:
-                last[0] = now
-                typer.echo(f"{label}: {done:,}/{total:,} {unit}", err=True)
-
-        yield line
+        with _compile_notice(lambda text: typer.echo(text, err=True)):
+            yield from _piped(label, unit)
         return
+    yield from _bar(label, unit)
+
+
+def _piped(label: str, unit: str) -> Iterator:
+    """Progress as a line every PIPED_PROGRESS_S seconds (and at the end), for logs and pipes."""
+    last = [0.0]
+
+    def line(done: int, total: int) -> None:
+        now = time.monotonic()
+        if done >= total or now - last[0] >= PIPED_PROGRESS_S:
+            last[0] = now
+            typer.echo(f"{label}: {done:,}/{total:,} {unit}", err=True)
+
+    yield line
+
+
+def _bar(label: str, unit: str) -> Iterator:
+    """A rich progress bar on stderr, with the compile notice printed above it."""
     from rich.console import Console
     from rich.progress import (
         BarColumn,
@@ -152,7 +200,8 @@ def _progress(label: str, quiet: bool, unit: str = "trials") -> Iterator:
         def update(done: int, total: int) -> None:
             bar.update(task, completed=done, total=total)
 
-        yield update
+        with _compile_notice(lambda text: bar.console.print(text)):
+            yield update
 
 
 def _load(path: Path | None, overrides: list[str]):

@@ -77,3 +77,18 @@ def test_version():
 
     r = CliRunner().invoke(app, ["--version"])
     assert r.exit_code == 0 and r.output.strip() == f"fleet {__version__}"
+
+
+def test_the_first_run_says_it_is_compiling_and_the_second_does_not(tmp_path):
+    """A fresh kernel cache fills in the first seconds: one line says so; a warm cache stays silent."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    cmd = [sys.executable, "-m", "fleet", "run", "thesis/basic_kinematic", "--trials", "5"]
+    first = subprocess.run([*cmd, "--out", str(tmp_path / "a")], env=env, capture_output=True, text=True)
+    assert first.returncode == 0, first.stderr
+    assert first.stderr.count("compiling kernels, once per install") == 1, first.stderr
+    second = subprocess.run([*cmd, "--out", str(tmp_path / "b")], env=env, capture_output=True, text=True)
+    assert second.returncode == 0 and "compiling" not in second.stderr, second.stderr
