@@ -14,10 +14,12 @@ from fleet.scenario import Scenario
 def shipped_scenarios_dir() -> Path:
     """Where the shipped scenarios are: the installed package ``fleet.scenarios`` (the repository's scenarios/),
     or, run from a checkout or an editable install, the repository's scenarios/ itself."""
-    try:
-        return Path(str(files("fleet.scenarios")))
-    except ModuleNotFoundError:
-        return Path(__file__).resolve().parents[1] / "scenarios"
+    import importlib.util
+
+    spec = importlib.util.find_spec("fleet.scenarios")  # a namespace package: data only, no __init__
+    if spec is not None and spec.submodule_search_locations:
+        return Path(list(spec.submodule_search_locations)[0])
+    return Path(__file__).resolve().parents[1] / "scenarios"
 
 
 def resolve_scenario_path(name: str | Path) -> Path:

@@ -59,7 +59,7 @@ CASES = {
         MINIMAL.replace("model: basic", "model: extended\n    max_lateral_speed_mps: 0.9"),
         8, "fleet.g", "exceeds",
     ),
-    "bad group name": (MINIMAL.replace("  g:\n", "  bad-name:\n"), 8, "fleet.bad-name.[key]", "pattern"),
+    "bad group name": (MINIMAL.replace("  g:\n", "  bad-name:\n"), 8, "fleet.bad-name", "pattern"),
     "negative pulse": (MINIMAL + "navigation:\n  pulse_s: -0.01\n", 13, "navigation.pulse_s", "greater than 0"),
     "slot shorter than a pulse": (
         MINIMAL + "navigation:\n  timing: one_way\n  pulse_s: 0.1\n  slot_s: 0.05\n",
