@@ -534,19 +534,12 @@ def sweep(
 ) -> None:
     """Run every cell of a sweep (resumable); write DIR/results.parquet."""
 
-    from fleet.api import resolve_scenario_path
     from fleet.sweep import build_cells, load_sweep, run_sweep
 
-    sweep_file = resolve_scenario_path(sweep_file)
-    try:
-        sw = load_sweep(sweep_file, overrides=set_)
-        cells = build_cells(sw, sweep_file)  # validate every cell before running any
-    except InputError as err:
-        _fail(err)
-    workers = workers or os.cpu_count() or 1
-    if _plan(cells, out, workers, dry_run, quiet):
+    prepared = _prepare(sweep_file, load_sweep, build_cells, lambda c: c, set_, out, workers, dry_run, quiet)
+    if prepared is None:
         return
-    _check_out(out)
+    sweep_file, sw, _, workers = prepared
     start = time.perf_counter()
     try:
         with _interruptible(f"the finished cells are kept in {out}; run the same command to resume"), \
@@ -556,6 +549,26 @@ def sweep(
         _fail(err)
     if not quiet:
         typer.echo(f"wrote {path} ({time.perf_counter() - start:.1f} s)")
+
+
+def _prepare(path: Path, load, build, cell_of, set_: list[str], out: Path, workers: int | None, dry_run: bool,
+             quiet: bool):  # fmt: skip
+    """Shared start of ``fleet sweep`` and ``fleet trade``: resolve and load the file, build (validate) every cell
+    before running any, plan (``--dry-run``), check the output. Returns (path, spec, cells, workers), or None
+    when there is nothing to run."""
+    from fleet.api import resolve_scenario_path
+
+    path = resolve_scenario_path(path)
+    try:
+        spec = load(path, overrides=set_)
+        cells = build(spec, path)
+    except InputError as err:
+        _fail(err)
+    workers = workers or os.cpu_count() or 1
+    if _plan([cell_of(c) for c in cells], out, workers, dry_run, quiet):
+        return None
+    _check_out(out)
+    return path, spec, cells, workers
 
 
 def _plan(cells, out: Path, workers: int, dry_run: bool, quiet: bool) -> bool:
@@ -591,19 +604,13 @@ def trade(
 ) -> None:
     """Compare deployment concepts on the same seas and seeds; write DIR/trade.parquet, report.md and figures."""
 
-    from fleet.api import resolve_scenario_path
     from fleet.trade import build_trade_cells, load_trade, run_trade
 
-    trade_file = resolve_scenario_path(trade_file)
-    try:
-        tr = load_trade(trade_file, overrides=set_)
-        cells = build_trade_cells(tr, trade_file)  # validate every cell before running any
-    except InputError as err:
-        _fail(err)
-    workers = workers or os.cpu_count() or 1
-    if _plan([c.cell for c in cells], out, workers, dry_run, quiet):
+    prepared = _prepare(trade_file, load_trade, build_trade_cells, lambda c: c.cell, set_, out, workers, dry_run,
+                        quiet)  # fmt: skip
+    if prepared is None:
         return
-    _check_out(out)
+    trade_file, tr, cells, workers = prepared
     start = time.perf_counter()
     if not quiet:
         typer.echo(f"{tr.name}: {len(cells)} cells ({len(tr.entries)} concepts x {len(tr.seas)} seas), "
