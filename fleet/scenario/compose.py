@@ -104,12 +104,16 @@ def read_composed(path: str | Path) -> Composed:
             break
         if not isinstance(base, str) or not base.strip():
             raise InputError(source, line, "base", f"expected the name of a scenario file, got {base!r}")
-        target = (Path(source).parent / base).resolve()
+        try:
+            target = (Path(source).parent / base).resolve()
+            exists = target.is_file()
+        except (ValueError, OSError) as exc:  # a NUL byte, a name too long
+            raise InputError(source, line, "base", f"not a usable file name ({exc})") from None
         seen = [p for p, _ in chain]
         if target in seen:
             names = [s for _, s in chain[seen.index(target):]] + [chain[seen.index(target)][1]]
             raise InputError(source, line, "base", "base cycle: " + " -> ".join(names))
-        if not target.is_file():
+        if not exists:
             raise InputError(source, line, "base", f"file not found: {target}")
         if len(chain) >= MAX_CHAIN:
             raise InputError(source, line, "base", f"base chain longer than {MAX_CHAIN} files")

@@ -25,6 +25,8 @@ class InputError(Exception):
     """Bad input, with where it is. ``str(err)`` is the one-line message."""
 
     def __init__(self, source: str, line: int | None, field: str, message: str):
+        # one line whatever the input held: newlines in a file name, a key or a value are shown escaped
+        source, field, message = (str(t).replace("\r", "\\r").replace("\n", "\\n") for t in (source, field, message))
         self.source = source
         self.line = line
         self.field = field
