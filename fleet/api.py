@@ -39,29 +39,18 @@ def shipped_scenarios() -> list[tuple[str, str, str]]:
     """(name, kind, one-line description) of every shipped file: scenario, fragment, sweep or trade."""
     import yaml
 
-    from fleet.scenario import InputError
-    from fleet.scenario.compose import read_composed
+    from fleet.scenario import InputError, file_kind
 
     root = shipped_scenarios_dir()
     out = []
     for f in sorted(root.rglob("*.yaml")):
         name = f.relative_to(root).with_suffix("").as_posix()
         try:
-            data = yaml.safe_load(f.read_text()) or {}
-        except yaml.YAMLError:
-            data = {}
-        if not isinstance(data, dict):
-            data = {}
-        if "concepts" in data:
-            kind = "trade"
-        elif "grid" in data or "zip" in data:
-            kind = "sweep"
-        else:
-            try:
-                kind = "scenario" if "fleet" in read_composed(f).data else "fragment"
-            except InputError:
-                kind = "broken"
-        text = data.get("description") if kind != "fragment" else None
+            kind = file_kind(f)
+            data = yaml.safe_load(f.read_text())
+        except (InputError, yaml.YAMLError):
+            kind, data = "broken", None
+        text = data.get("description") if isinstance(data, dict) and kind != "fragment" else None
         if not text:  # the first sentence of the leading comment
             words = []
             for ln in f.read_text().splitlines():

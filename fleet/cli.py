@@ -297,8 +297,8 @@ def evaluate(
         from fleet.env.core import controlled
 
         controlled(sc, chosen)
-    except InputError as err:
-        _fail(err)
+    except InputError as err:  # the scenario with its groups handed to the policy: the user's file is the source
+        _fail(InputError(str(scenario or "default"), None, err.field, err.message))
     except ValueError as err:
         _fail(InputError("--groups", None, "groups", str(err).removeprefix("controlled_groups: ")))
     _check_memory(sc, trials or sc.trials)
@@ -433,13 +433,11 @@ def validate(
 ) -> None:
     """Check a scenario, sweep or trade file (every cell of the latter two); exit 2 with a one-line error if bad."""
     from fleet.api import resolve_scenario_path
-    from fleet.scenario.yamlio import read_yaml
+    from fleet.scenario import file_kind
 
     scenario = resolve_scenario_path(scenario)
     try:
-        data, _ = read_yaml(scenario)
-        kind = "trade" if isinstance(data, dict) and "concepts" in data else \
-            "sweep" if isinstance(data, dict) and ("grid" in data or "zip" in data) else "scenario"  # fmt: skip
+        kind = file_kind(scenario)
         if kind == "trade":
             from fleet.trade import build_trade_cells, load_trade
 
@@ -452,9 +450,7 @@ def validate(
             cells = build_cells(load_sweep(scenario, set_), scenario)
             typer.echo(f"{scenario}: ok (sweep: {len(cells)} cells)")
             return
-        from fleet.scenario.compose import read_composed
-
-        if isinstance(data, dict) and "fleet" not in read_composed(scenario).data and not set_:
+        if kind == "fragment" and not set_:
             raise InputError(str(scenario), 1, "fleet", "a fragment without vehicles (a sea or a site): name it as "
                              "a scenario's base: or a trade's sea, and validate that")  # fmt: skip
         sc = _load(scenario, set_)
@@ -576,12 +572,12 @@ def _plan(cells, out: Path, workers: int, dry_run: bool, quiet: bool) -> bool:
     return True (run nothing)."""
     from fleet.sweep import estimate_seconds, pending_cells
 
-    todo = pending_cells(cells, out / "cells")
+    left = pending_cells(cells, out / "cells")
+    todo = len(left)
     if dry_run:
         typer.echo(f"cells: {len(cells)}")
         if todo < len(cells):
             typer.echo(f"finished already: {len(cells) - todo} (in {out / 'cells'}); to run: {todo}")
-        left = [c for c in cells if not (out / "cells" / f"{c.key}.json").exists()]
         typer.echo(f"estimated time: {estimate_seconds(left, workers):.0f} s on {workers} worker(s) "
                    "(from one cell at 10 trials; compiling not included)")  # fmt: skip
         return True

@@ -18,7 +18,7 @@ import numpy as np
 from fleet.operations import kept_mask, operations_summary, simultaneous_summary
 from fleet.params import Params
 from fleet.scenario import Scenario, scenario_sha256
-from fleet.scoring import array_score, array_summary, mean_ci, placement_summary, sigma_ci, wilson
+from fleet.scoring import array_scores, array_summary, mean_ci, placement_summary, sigma_ci, wilson
 from fleet.state import LANDED, FleetState
 
 if TYPE_CHECKING:
@@ -271,23 +271,25 @@ class Results:
                 "survey_s_saved_per_lander": float(self.scenario.operations.survey_s)}  # fmt: skip
 
     def _array(self, landed: np.ndarray, kept: np.ndarray, pv: dict) -> dict[str, Any]:
-        """Array spacing scores per trial (fleet.scoring.array_score), then their means with intervals."""
+        """Array spacing scores of every trial's kept bodies (fleet.scoring.array_scores), then their means with
+        intervals."""
         sc = self.scenario
         targets = sc.deployment.targets
-        n_targets = sc.vehicles_per_trial // sc.deployment.per_target
+        per = sc.deployment.per_target
+        n_targets = sc.vehicles_per_trial // per
         if n_targets < 2 or targets.layout == "point":
             return {}
-        s = self.state.vehicles
-        per = sc.deployment.per_target
-        target = self.params.target_m[::per]
-        pos = np.where((landed & kept)[..., None], s.pos_m, 0.0).reshape(s.pos_m.shape[0], n_targets, per, 2).sum(axis=2)
-        got = (landed & kept).reshape(-1, n_targets, per).any(axis=2)
-        pos = np.where(got[..., None], pos, np.nan)
-        est = np.where(kept[..., None], pv["estimate_m"], 0.0).reshape(pos.shape[0], n_targets, per, 2).sum(axis=2)
-        tracked = self.state.estimate_m is not None
-        scores = [array_score(target, pos[i], targets.spacing_m, sc.scoring.min_separation_m,
-                              estimate_m=est[i] if tracked else None, coverage_radius_m=sc.scoring.coverage_radius_m)
-                  for i in range(pos.shape[0])]  # fmt: skip
+        n = kept.shape[0]
+        slot = kept.reshape(n, n_targets, per).argmax(axis=2)[..., None]  # the kept body of each target
+
+        def of_kept(a: np.ndarray) -> np.ndarray:
+            return np.take_along_axis(a.reshape(n, n_targets, per, *a.shape[2:]), slot.reshape(
+                n, n_targets, 1, *([1] * (a.ndim - 2))), axis=2)[:, :, 0]  # fmt: skip
+
+        pos = np.where(of_kept(landed)[..., None], of_kept(self.state.vehicles.pos_m), np.nan)
+        est = of_kept(pv["estimate_m"]) if self.state.estimate_m is not None else None
+        scores = array_scores(self.params.target_m[::per], pos, targets.spacing_m, sc.scoring.min_separation_m,
+                              estimate_m=est, coverage_radius_m=sc.scoring.coverage_radius_m)  # fmt: skip
         return {"array": array_summary(scores)}
 
     def write(self, out_dir: str | Path) -> dict[str, Path]:

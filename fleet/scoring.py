@@ -170,54 +170,62 @@ def _pair_distances(p: np.ndarray) -> np.ndarray:
 
 
 def _circle_crossings(rho: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
-    """Angles where the circles of radius ``rho`` about the origin cross other circles.
+    """Angles where the circles of radius ``rho`` about the origin cross other circles, per trial.
 
-    ``rho``: (R,) ring radii; ``centres``: (C, 2) centres (relative to the ring
-    centre), ``radii``: (C,). Returns (R, 2C) angles in [0, 2 pi), NaN where a
-    pair of circles does not cross (disjoint, nested or concentric).
+    ``rho``: (m, R) ring radii; ``centres``: (m, C, 2) centres (relative to the
+    ring centre; NaN: no circle), ``radii``: (C,). Returns (m, R, 2C) angles in
+    [0, 2 pi), NaN where a pair of circles does not cross (disjoint, nested,
+    concentric or absent).
     """
-    d = np.hypot(centres[:, 0], centres[:, 1])[None, :]
-    phi = np.arctan2(centres[:, 1], centres[:, 0])[None, :]
-    r = radii[None, :]
-    rr = rho[:, None]
+    d = np.hypot(centres[..., 0], centres[..., 1])[:, None, :]
+    phi = np.arctan2(centres[..., 1], centres[..., 0])[:, None, :]
+    r = radii[None, None, :]
+    rr = rho[:, :, None]
     cross = (d > np.abs(rr - r)) & (d < rr + r) & (d > 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         cos_a = (rr * rr + d * d - r * r) / (2.0 * rr * d)
     alpha = np.arccos(np.clip(cos_a, -1.0, 1.0))
-    ang = np.concatenate([phi - alpha, phi + alpha], axis=1) % (2.0 * np.pi)
-    return np.where(np.concatenate([cross, cross], axis=1), ang, np.nan)
+    ang = np.concatenate([phi - alpha, phi + alpha], axis=2) % (2.0 * np.pi)
+    return np.where(np.concatenate([cross, cross], axis=2), ang, np.nan)
 
 
 def _radial_nodes(disc_r: float, d: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Nodes and weights for the integral over rho in [0, disc_r] of f(rho) rho.
+    """Nodes and weights (m, R) for the integral over rho in [0, disc_r] of f(rho) rho, per trial.
 
-    [0, disc_r] is cut at the critical radii |d - r| and d + r where the ring
-    starts or stops crossing one of the circles (centre distance d, radius r);
-    between them the angular measure f is smooth. Each piece [a, b] gets
-    ``COVERAGE_RINGS`` Gauss-Legendre nodes in s after rho = a + (b - a)(1 -
-    cos(pi s)) / 2, which turns the square-root behaviour of f at the ends of
+    [0, disc_r] is cut at the critical radii |d - r| and d + r ((m, C) centre
+    distances d, radii r) where the ring starts or stops crossing one of the
+    circles; between them the angular measure f is smooth. Radii outside
+    (0, disc_r), or of absent circles, become cuts at disc_r: empty pieces of
+    weight 0, so every trial has the same number of pieces. Each piece [a, b]
+    gets ``COVERAGE_RINGS`` Gauss-Legendre nodes in s after rho = a + (b - a)(1
+    - cos(pi s)) / 2, which turns the square-root behaviour of f at the ends of
     a piece into a smooth one.
     """
-    crit = np.concatenate([np.abs(d - r), d + r])
-    crit = crit[(crit > 0.0) & (crit < disc_r)]
-    edges = np.unique(np.concatenate([[0.0, disc_r], crit]))
+    crit = np.concatenate([np.abs(d - r), d + r], axis=1)
+    crit = np.where((crit > 0.0) & (crit < disc_r), crit, disc_r)  # NaN compares False: absent circles too
+    m = crit.shape[0]
+    edges = np.sort(np.concatenate([np.zeros((m, 1)), np.full((m, 1), disc_r), crit], axis=1), axis=1)
     x, w = np.polynomial.legendre.leggauss(COVERAGE_RINGS)
     s = 0.5 * (x + 1.0)
-    a = edges[:-1, None]
-    h = np.diff(edges)[:, None]
+    a = edges[:, :-1, None]
+    h = np.diff(edges, axis=1)[:, :, None]
     rho = a + 0.5 * h * (1.0 - np.cos(np.pi * s))
     w_rho = 0.5 * w * (0.5 * h * np.pi * np.sin(np.pi * s)) * rho
-    return rho.ravel(), w_rho.ravel()
+    return rho.reshape(m, -1), w_rho.reshape(m, -1)
 
 
-def _coverage_fraction(
-    targets: np.ndarray, landed: np.ndarray, disc_r: float, cover_r: float
-) -> float:
-    """Fraction of the union of design discs within ``cover_r`` of a landed body.
+#: Largest (trials x rings x arcs) block :func:`_coverage_fractions` evaluates at once (memory, not results).
+COVERAGE_BLOCK = 4_000_000
 
-    Area of the union = sum over discs i of the integral over disc i of
-    1 / (number of design discs containing the point), so overlaps count once;
-    the covered area is the same integral of covered(point) / count(point).
+
+def _coverage_fractions(targets: np.ndarray, landed: np.ndarray, disc_r: float, cover_r: float) -> np.ndarray:
+    """(n,) fraction of the union of design discs within ``cover_r`` of a landed body, per trial.
+
+    ``targets`` (k, 2); ``landed`` (n, k, 2), NaN rows for bodies that did not
+    land (they cover nothing). Area of the union = sum over discs i of the
+    integral over disc i of 1 / (number of design discs containing the point),
+    so overlaps count once; the covered area is the same integral of
+    covered(point) / count(point).
 
     Each disc is integrated in polar coordinates about its own target. The
     angular integral on each ring is *exact*: the ring is cut at every angle
@@ -230,46 +238,127 @@ def _coverage_fraction(
     position or labelling of the array (only rounding, about 1e-12). Against
     the exact area ratio the quadrature is good to about 1e-6 or better
     (coincident and tangent circles included), and an array whose every disc
-    is fully covered scores exactly 1.
+    is fully covered scores exactly 1. Trials are evaluated together, in
+    blocks of :data:`COVERAGE_BLOCK` values, with a loop over the k discs only.
     """
-    k = targets.shape[0]
+    n, k = landed.shape[0], targets.shape[0]
+    out = np.full(n, math.nan)
     if k == 0 or not disc_r > 0.0:
-        return math.nan
+        return out
     two_pi = 2.0 * np.pi
-    total = 0.0
-    covered = 0.0
+    neighbours = []
     for i in range(k):
         t_rel = np.delete(targets, i, axis=0) - targets[i]
-        t_rel = t_rel[np.hypot(t_rel[:, 0], t_rel[:, 1]) < 2.0 * disc_r]
-        l_rel = landed - targets[i]
-        l_rel = l_rel[np.hypot(l_rel[:, 0], l_rel[:, 1]) < disc_r + cover_r]
-        centres = np.concatenate([t_rel, l_rel])
-        radii = np.concatenate([np.full(len(t_rel), disc_r), np.full(len(l_rel), cover_r)])
-        rho, w_rho = _radial_nodes(disc_r, np.hypot(centres[:, 0], centres[:, 1]), radii)
-        ang = _circle_crossings(rho, centres, radii)  # (R, 2C)
-        # pieces of each ring: [first, sorted crossings..., first + 2 pi]; rows
-        # without crossings get first = 0 and one piece of 2 pi; unused (NaN)
-        # slots become empty pieces at the end
-        first = np.min(np.where(np.isnan(ang), np.inf, ang), axis=1, initial=np.inf)
-        first = np.where(np.isinf(first), 0.0, first)
-        filled = np.where(np.isnan(ang), (first + two_pi)[:, None], ang)
-        cuts = np.concatenate(
-            [first[:, None], np.sort(filled, axis=1), (first + two_pi)[:, None]], axis=1
-        )
-        length = np.diff(cuts, axis=1)  # (R, 2C + 1)
-        mid = 0.5 * (cuts[:, 1:] + cuts[:, :-1])
-        px = rho[:, None] * np.cos(mid)
-        py = rho[:, None] * np.sin(mid)
-        count = np.ones_like(px)
-        for c in t_rel:
-            count += np.hypot(px - c[0], py - c[1]) <= disc_r
-        cov = np.zeros(px.shape, dtype=bool)
-        for c in l_rel:
-            cov |= np.hypot(px - c[0], py - c[1]) <= cover_r
-        weight = length / count * w_rho[:, None]
-        total += float(np.sum(weight))
-        covered += float(np.sum(np.where(cov, weight, 0.0)))
-    return covered / total if total > 0.0 else math.nan
+        neighbours.append(t_rel[np.hypot(t_rel[:, 0], t_rel[:, 1]) < 2.0 * disc_r])
+    c_max = max(len(t) for t in neighbours) + k
+    per_trial = (2 * c_max + 2) * COVERAGE_RINGS * (2 * c_max + 1)
+    step = max(1, COVERAGE_BLOCK // per_trial)
+    for s0 in range(0, n, step):
+        lands = landed[s0 : s0 + step]
+        m = lands.shape[0]
+        total = np.zeros(m)
+        covered = np.zeros(m)
+        for i in range(k):
+            t_rel = neighbours[i]
+            l_rel = lands - targets[i]  # (m, k, 2)
+            # only landers whose coverage disc reaches this disc matter: keep, per trial, the q nearest of them
+            # (q the most any trial of the block has), the rest NaN
+            near = np.hypot(l_rel[..., 0], l_rel[..., 1]) < disc_r + cover_r
+            q = int(near.sum(axis=1).max())
+            order = np.argsort(~near, axis=1, kind="stable")[:, :q]
+            l_rel = np.take_along_axis(np.where(near[..., None], l_rel, np.nan), order[..., None], axis=1)
+            centres = np.concatenate([np.broadcast_to(t_rel, (m, *t_rel.shape)), l_rel], axis=1)
+            radii = np.concatenate([np.full(len(t_rel), disc_r), np.full(q, cover_r)])
+            rho, w_rho = _radial_nodes(disc_r, np.hypot(centres[..., 0], centres[..., 1]), radii)
+            ang = _circle_crossings(rho, centres, radii)  # (m, R, 2C)
+            # pieces of each ring: [first, sorted crossings..., first + 2 pi]; rings without crossings get
+            # first = 0 and one piece of 2 pi; unused (NaN) slots become empty pieces at the end
+            first = np.min(np.where(np.isnan(ang), np.inf, ang), axis=2, initial=np.inf)
+            first = np.where(np.isinf(first), 0.0, first)
+            filled = np.where(np.isnan(ang), (first + two_pi)[..., None], ang)
+            cuts = np.concatenate([first[..., None], np.sort(filled, axis=2), (first + two_pi)[..., None]], axis=2)
+            length = np.diff(cuts, axis=2)  # (m, R, 2C + 1)
+            mid = 0.5 * (cuts[..., 1:] + cuts[..., :-1])
+            px = rho[..., None] * np.cos(mid)
+            py = rho[..., None] * np.sin(mid)
+            count = np.ones_like(px)
+            for c in t_rel:
+                count += np.hypot(px - c[0], py - c[1]) <= disc_r
+            cov = np.zeros(px.shape, dtype=bool)
+            for j in range(q):  # NaN (not landed, or not near) compares False: it covers nothing
+                cov |= np.hypot(px - l_rel[:, j, 0, None, None], py - l_rel[:, j, 1, None, None]) <= cover_r
+            weight = length / count * w_rho[..., None]
+            total += weight.sum(axis=(1, 2))
+            covered += np.where(cov, weight, 0.0).sum(axis=(1, 2))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[s0 : s0 + m] = np.where(total > 0.0, covered / total, math.nan)
+    return out
+
+
+def _masked_rms(sq: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """sqrt(mean of ``sq`` over ``mask``) along the last axis; NaN where the mask is empty."""
+    count = mask.sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, np.sqrt(np.where(mask, sq, 0.0).sum(axis=-1) / count), math.nan)
+
+
+def array_scores(
+    target_m: np.ndarray,
+    landed_m: np.ndarray,
+    design_spacing_m: float,
+    min_separation_m: float,
+    estimate_m: np.ndarray | None = None,
+    coverage_radius_m: float | None = None,
+) -> dict[str, np.ndarray]:
+    """:func:`array_score` of n trials at once: ``landed_m`` (and ``estimate_m``) (n, k, 2); each key an (n,) array."""
+    target = np.asarray(target_m, dtype=float)
+    if target.ndim != 2 or target.shape[1] != 2:
+        raise ValueError(f"target_m must have shape (k, 2), got {target.shape}")
+    k = target.shape[0]
+    landed = np.asarray(landed_m, dtype=float)
+    if landed.ndim != 3 or landed.shape[1:] != (k, 2):
+        raise ValueError(f"landed_m must have shape (n, {k}, 2), got {landed.shape}")
+    spacing = float(design_spacing_m)
+    cover_r = 0.5 * spacing if coverage_radius_m is None else float(coverage_radius_m)
+    ok = np.all(np.isfinite(landed), axis=2)  # (n, k)
+    landed = np.where(ok[..., None], landed, np.nan)
+
+    err = landed - target
+    placement = _masked_rms(np.sum(err * err, axis=2), ok)
+
+    iu, ju = np.triu_indices(k, 1)
+    design_d = _pair_distances(target)[iu, ju]  # (P,)
+    diff = landed[:, iu] - landed[:, ju]
+    landed_d = np.sqrt(np.sum(diff * diff, axis=2))  # (n, P), NaN where a body did not land
+    both = ok[:, iu] & ok[:, ju]
+    nb = both & (design_d <= NEIGHBOUR_FACTOR * spacing)
+    n_pairs = nb.sum(axis=1)
+    spacing_rmse = _masked_rms((landed_d - design_d) ** 2, nb)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean_d = np.where(nb, landed_d, 0.0).sum(axis=1) / n_pairs
+        var_d = np.where(nb, (landed_d - mean_d[:, None]) ** 2, 0.0).sum(axis=1) / n_pairs
+    spacing_cv = np.where(n_pairs >= 2, np.sqrt(var_d) / spacing, math.nan)
+    violations = np.sum(both & (landed_d < float(min_separation_m)), axis=1)
+
+    coverage = _coverage_fractions(target, landed, 0.5 * spacing, cover_r)
+
+    knowledge = np.full(landed.shape[0], math.nan)
+    if estimate_m is not None:
+        est = np.asarray(estimate_m, dtype=float)
+        if est.shape != landed.shape:
+            raise ValueError(f"estimate_m must have shape {landed.shape}, got {est.shape}")
+        de = est - landed
+        knowledge = _masked_rms(np.sum(de * de, axis=2), ok & np.all(np.isfinite(est), axis=2))
+
+    return {
+        "placement_rmse_m": placement,
+        "neighbour_spacing_rmse_m": spacing_rmse,
+        "spacing_cv": spacing_cv,
+        "neighbour_pairs": n_pairs.astype(float),
+        "min_separation_violations": violations.astype(float),
+        "coverage_fraction": coverage,
+        "knowledge_rmse_m": knowledge,
+    }
 
 
 def array_score(
@@ -305,57 +394,23 @@ def array_score(
     * ``coverage_fraction``: the design area is the union of discs of radius
       ``design_spacing_m / 2`` about the targets; the fraction of it within
       ``coverage_radius_m`` (default ``design_spacing_m / 2``) of a landed
-      body. See :func:`_coverage_fraction` for the (rotation-exact) quadrature.
+      body. See :func:`_coverage_fractions` for the (rotation-exact) quadrature.
     * ``knowledge_rmse_m``: sqrt(mean |estimate - landed|^2) over landed rows
       with a finite estimate; NaN without ``estimate_m``.
 
     The spacing, separation and coverage metrics depend only on the array's
     relative geometry: they are invariant to relabelling the landers and to
-    rotating and translating targets and landed positions together.
+    rotating and translating targets and landed positions together. One
+    trial of :func:`array_scores`, which scores many at once.
     """
     target = np.asarray(target_m, dtype=float)
     if target.ndim != 2 or target.shape[1] != 2:
         raise ValueError(f"target_m must have shape (k, 2), got {target.shape}")
     k = target.shape[0]
-    landed = _as_points(landed_m, k, "landed_m")
-    spacing = float(design_spacing_m)
-    cover_r = 0.5 * spacing if coverage_radius_m is None else float(coverage_radius_m)
-    ok = np.all(np.isfinite(landed), axis=1)
-    nan = math.nan
-
-    err = landed[ok] - target[ok]
-    placement = float(np.sqrt(np.mean(np.sum(err * err, axis=1)))) if ok.any() else nan
-
-    iu, ju = np.triu_indices(k, 1)
-    design_d = _pair_distances(target)[iu, ju]
-    landed_d = _pair_distances(np.where(ok[:, None], landed, 0.0))[iu, ju]
-    both = ok[iu] & ok[ju]
-    nb = both & (design_d <= NEIGHBOUR_FACTOR * spacing)
-    n_pairs = int(np.sum(nb))
-    dd = landed_d[nb] - design_d[nb]
-    spacing_rmse = float(np.sqrt(np.mean(dd * dd))) if n_pairs else nan
-    spacing_cv = float(np.std(landed_d[nb]) / spacing) if n_pairs >= 2 else nan
-    violations = int(np.sum(both & (landed_d < float(min_separation_m))))
-
-    coverage = _coverage_fraction(target, landed[ok], 0.5 * spacing, cover_r)
-
-    knowledge = nan
-    if estimate_m is not None:
-        est = _as_points(estimate_m, k, "estimate_m")
-        use = ok & np.all(np.isfinite(est), axis=1)
-        if use.any():
-            de = est[use] - landed[use]
-            knowledge = float(np.sqrt(np.mean(np.sum(de * de, axis=1))))
-
-    return {
-        "placement_rmse_m": placement,
-        "neighbour_spacing_rmse_m": spacing_rmse,
-        "spacing_cv": spacing_cv,
-        "neighbour_pairs": float(n_pairs),
-        "min_separation_violations": float(violations),
-        "coverage_fraction": coverage,
-        "knowledge_rmse_m": knowledge,
-    }
+    landed = _as_points(landed_m, k, "landed_m")[None]
+    est = None if estimate_m is None else _as_points(estimate_m, k, "estimate_m")[None]
+    out = array_scores(target, landed, design_spacing_m, min_separation_m, est, coverage_radius_m)
+    return {key: float(v[0]) for key, v in out.items()}
 
 
 def _ci_key(key: str) -> str:
@@ -380,24 +435,30 @@ def mean_ci(values: np.ndarray, level: float = 0.95) -> tuple[float, tuple[float
     return m, (m - half, m + half)
 
 
-def array_summary(scores: list[dict]) -> dict:
-    """Combine per-trial :func:`array_score` dicts into means and 95 % intervals.
+def array_summary(scores: list[dict] | dict[str, np.ndarray]) -> dict:
+    """Combine per-trial scores into means and 95 % intervals: a list of :func:`array_score` dicts, or the
+    dict of (n,) arrays of :func:`array_scores`.
 
     For every key (in order of first appearance): ``<key>`` is the mean over
     the trials where it is finite and its Student-t 95 % interval is a 2-list
     under ``<stem>_ci95_m`` for keys ``<stem>_m`` and ``<key>_ci95`` otherwise
     (NaN with fewer than 2 finite values). ``array_trials`` counts the trials.
     """
-    keys: list[str] = []
-    for s in scores:
-        keys.extend(key for key in s if key not in keys)
+    if isinstance(scores, dict):
+        columns = {key: np.asarray(v, dtype=float) for key, v in scores.items()}
+        trials = len(next(iter(columns.values()))) if columns else 0
+    else:
+        keys: list[str] = []
+        for s in scores:
+            keys.extend(key for key in s if key not in keys)
+        columns = {key: np.array([float(s.get(key, math.nan)) for s in scores], dtype=float) for key in keys}
+        trials = len(scores)
     out: dict = {}
-    for key in keys:
-        vals = np.array([float(s.get(key, math.nan)) for s in scores], dtype=float)
+    for key, vals in columns.items():
         m, ci = mean_ci(vals)
         out[key] = m
         out[_ci_key(key)] = list(ci)
-    out["array_trials"] = len(scores)
+    out["array_trials"] = trials
     return out
 
 

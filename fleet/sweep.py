@@ -32,7 +32,7 @@ from typing import Any
 
 from fleet._kernel_cache import source_digest
 from fleet.scenario import Scenario, SchemaMigrationWarning, scenario_content, validate_data
-from fleet.scenario.compose import read_composed
+from fleet.scenario.compose import named_file, read_composed
 from fleet.scenario.migrate import migrate_path
 from fleet.scenario.sweep_schema import Sweep
 from fleet.scenario.yamlio import InputError, apply_overrides, read_yaml
@@ -54,13 +54,7 @@ def load_sweep(path: str | Path, overrides: list[str] | dict[str, Any] | None = 
     source = str(path)
     data, lines = read_yaml(path)
     data = migrate_sweep(data, source)
-    plain, sections = _section_overrides(overrides)
-    data, touched = apply_overrides(data, plain, source)
-    for section, key, value in sections:  # grid.fleet.g.control.gain=[1, 2]: the axis "fleet.g.control.gain"
-        if isinstance(data, dict):
-            part = data.get(section)
-            data[section] = {**(part if isinstance(part, dict) else {}), key: value}
-            touched.add((section, key))
+    data, touched = apply_overrides(data, overrides, source, flat=SECTIONS)  # grid.PATH=[...]: the axis PATH
     try:
         return validate_data(Sweep, data, source, lines, touched)
     except InputError as err:
@@ -72,9 +66,9 @@ def load_sweep(path: str | Path, overrides: list[str] | dict[str, Any] | None = 
         raise
 
 
-def pending_cells(cells: list[Cell], cell_dir: Path) -> int:
-    """How many of ``cells`` have no finished file in ``cell_dir`` yet (a rerun reuses the others)."""
-    return sum(not (cell_dir / f"{c.key}.json").exists() for c in cells)
+def pending_cells(cells: list[Cell], cell_dir: Path) -> list[Cell]:
+    """The ``cells`` with no finished file in ``cell_dir`` yet (a rerun reuses the others)."""
+    return [c for c in cells if not (cell_dir / f"{c.key}.json").exists()]
 
 
 def estimate_seconds(cells: list[Cell], workers: int, probe_trials: int = 10) -> float:
@@ -101,30 +95,6 @@ def estimate_seconds(cells: list[Cell], workers: int, probe_trials: int = 10) ->
 SECTIONS = ("grid", "zip", "set")
 
 
-def _section_overrides(overrides) -> tuple[Any, list[tuple[str, str, Any]]]:
-    """Split ``--set`` overrides into plain ones and (section, dotted scenario path, value) axis ones."""
-    from fleet.scenario.yamlio import parse_scalar
-
-    if not overrides:
-        return overrides, []
-    items = list(overrides.items()) if isinstance(overrides, dict) else [tuple(o.partition("=")[::2]) for o in overrides]
-    plain, sections = [], []
-    for key, value in items:
-        head, _, rest = str(key).strip().partition(".")
-        if head in SECTIONS and rest:
-            if not isinstance(overrides, dict):
-                try:
-                    value = parse_scalar(value)
-                except ValueError as exc:
-                    raise InputError("--set", None, key, str(exc)) from None
-            sections.append((head, rest, value))
-        else:
-            plain.append((key, value))
-    if isinstance(overrides, dict):
-        return dict(plain), sections
-    return [f"{k}={v}" for k, v in plain], sections
-
-
 def migrate_sweep(data: Any, source: str) -> Any:
     """A version-1 sweep's field paths in version-2 names, with a warning naming them."""
     import warnings
@@ -132,7 +102,7 @@ def migrate_sweep(data: Any, source: str) -> Any:
     if not isinstance(data, dict) or data.get("schema_version") != 1:
         return data
     out, moved = {**data, "schema_version": 2}, []
-    for part in ("set", "grid", "zip"):
+    for part in SECTIONS:
         if isinstance(data.get(part), dict):
             out[part] = {migrate_path(k): v for k, v in data[part].items()}
             moved += [f"{k} -> {migrate_path(k)}" for k in data[part] if migrate_path(k) != k]
@@ -155,7 +125,7 @@ def build_cells(sweep: Sweep, sweep_path: str | Path) -> list[Cell]:
     An error in a field the sweep does not set also names the file of the
     chain that defined it, and its line: ``(defined at FILE:LINE)``.
     """
-    base_path = (Path(sweep_path).parent / sweep.base).resolve()
+    base_path = named_file(Path(sweep_path).parent, sweep.base, str(sweep_path), None, "base")
     composed = read_composed(base_path)
     base_data, fixed = apply_overrides(composed.data, dict(sweep.set), str(base_path))
     cells = []
@@ -256,7 +226,7 @@ def run_cells(cells: list[Cell], cell_dir: Path, workers: int = 1, scheduler: st
     from fleet.results import write_json
 
     cell_dir.mkdir(parents=True, exist_ok=True)
-    pending = [c for c in cells if not (cell_dir / f"{c.key}.json").exists()]
+    pending = pending_cells(cells, cell_dir)
     done = len(cells) - len(pending)
     if progress is not None:
         progress(done, len(cells))

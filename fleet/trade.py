@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from fleet.scenario import Scenario, validate_data
-from fleet.scenario.compose import Composed, _absolute_files, overlay, read_composed
+from fleet.scenario.compose import Composed, _absolute_files, named_file, overlay, read_composed
 from fleet.scenario.trade_schema import Trade
 from fleet.scenario.yamlio import InputError, apply_overrides, locate, read_yaml
 from fleet.scoring import poisson_ci
@@ -95,9 +95,7 @@ def build_trade_cells(trade: Trade, path: str | Path) -> list[TradeCell]:
 
 
 def _read(trade_path: Path, name: str, loc: tuple, lines: dict, sea: bool = False) -> Composed:
-    file = (trade_path.parent / name).resolve()
-    if not file.is_file():
-        raise InputError(str(trade_path), locate(loc, lines), ".".join(map(str, loc)), f"file not found: {file}")
+    file = named_file(trade_path.parent, name, str(trade_path), locate(loc, lines), ".".join(map(str, loc)))
     out = read_composed(file)
     if not isinstance(out.data, dict):
         raise InputError(str(file), 1, "(root)", "expected a mapping at the top level")
@@ -267,13 +265,13 @@ def _eligible(frame):
 
 
 def _ranked(frame, column: str) -> list[str]:
-    """Eligible concepts, best (lowest ``column``) first, those of the same value as one label."""
+    """Eligible concepts, best (lowest ``column``) first, as groups of those with the same value."""
     rows = _eligible(frame)
-    return _tie_labels(sorted(zip(rows[column], rows["concept"], strict=True)))
+    return _tie_groups(sorted(zip(rows[column], rows["concept"], strict=True)))
 
 
-def _tie_labels(pairs: list[tuple[float, str]]) -> list[str]:
-    """Sorted (value, name) pairs as labels, ``A (tied with B, C)`` where values are the same."""
+def _tie_groups(pairs: list[tuple[float, str]]) -> list[list[str]]:
+    """Sorted (value, name) pairs grouped where the values are the same."""
     groups: list[list[str]] = []
     last = None
     for value, name in pairs:
@@ -282,7 +280,14 @@ def _tie_labels(pairs: list[tuple[float, str]]) -> list[str]:
         else:
             groups.append([name])
             last = value
-    return [g[0] + (f" (tied with {', '.join(g[1:])})" if len(g) > 1 else "") for g in groups]
+    return groups
+
+
+def _label(group: list[str] | None) -> str | None:
+    """``A``, or ``A (tied with B, C)``."""
+    if not group:
+        return None
+    return group[0] + (f" (tied with {', '.join(group[1:])})" if len(group) > 1 else "")
 
 
 def report(trade: Trade, frame, cells: list[TradeCell], summaries: list[dict], figures: dict[str, str]) -> str:
@@ -353,7 +358,7 @@ def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
              f"Criterion: the cost of one lander placed within {tol:g} m (ship days at the stated day rate, "
              "expendables, recoveries and retries included; `cost_per_placed_lander_usd`), among concepts that "
              f"placed at least {MIN_PLACED} targets within it (fewer cannot be ranked)."]  # fmt: skip
-    best: dict[str, str | None] = {}
+    best: dict[str, list[str] | None] = {}
     for sea in seas:
         part = frame[frame["sea"] == sea]
         ranked = _ranked(part, crit)
@@ -361,28 +366,28 @@ def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
             best[sea] = None
             lines.append(f"- {sea}: undecided: no concept placed {MIN_PLACED} or more targets within {tol:g} m.")
             continue
-        b = ranked[0].split(" (tied")[0]
+        b = ranked[0][0]
         best[sea] = ranked[0]
         row = part[part["concept"] == b].iloc[0]
         placed = int(round(row["p_placed_within_tolerance"] * row["landers"]))
         nxt = ""
         if len(ranked) > 1:
-            n2 = ranked[1].split(" (tied")[0]
-            nxt = f"; next {ranked[1]} at {_fmt(float(part.loc[part['concept'] == n2, crit].iloc[0]))} USD"
-        lines.append(f"- {sea}: **{ranked[0]}**, {_fmt(row[crit])} USD per placed lander (placed within {tol:g} m "
+            nxt = (f"; next {_label(ranked[1])} at "
+                   f"{_fmt(float(part.loc[part['concept'] == ranked[1][0], crit].iloc[0]))} USD")  # fmt: skip
+        lines.append(f"- {sea}: **{_label(ranked[0])}**, {_fmt(row[crit])} USD per placed lander (placed within {tol:g} m "
                      f"after retries: {placed} of {row['landers']} targets){nxt}.")  # fmt: skip
-    winners = {b for b in best.values() if b is not None}
+    winners = {_label(b) for b in best.values() if b is not None}
     if len(winners) == 1 and all(b is not None for b in best.values()):
         lines.append(f"\nThe recommendation, **{winners.pop()}**, is the same on every sea of this trade.")
     elif winners:
         lines.append("\nThe sea changes the recommendation: "
-                     + ", ".join(f"{s}: {b or 'undecided'}" for s, b in best.items()) + ".")  # fmt: skip
+                     + ", ".join(f"{s}: {_label(b) or 'undecided'}" for s, b in best.items()) + ".")  # fmt: skip
     # landing upright is the study's other requirement: the criterion counts placement only
     legged = {c.concept for c in cells if all(g.body.kind == "lander_legs" for g in c.cell.scenario.fleet.values())}
     for sea in seas:
         if best[sea] is None:
             continue
-        b = best[sea].split(" (tied")[0]
+        b = best[sea][0]
         part = frame[frame["sea"] == sea]
         up = float(part.loc[part["concept"] == b, "p_upright"].iloc[0])
         if up < UPRIGHT_NEED:
@@ -390,8 +395,8 @@ def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
             ok = ok[ok["p_upright"] >= UPRIGHT_NEED]
             alt = _ranked(ok, crit) if len(ok) else []
             if alt:
-                a = ok[ok["concept"] == alt[0].split(" (tied")[0]].iloc[0]
-                text = (f"the cheapest concept that does is {alt[0]} at {_fmt(a[crit])} USD per placed lander "
+                a = ok[ok["concept"] == alt[0][0]].iloc[0]
+                text = (f"the cheapest concept that does is {_label(alt[0])} at {_fmt(a[crit])} USD per placed lander "
                         f"(P(upright) {_fmt(a['p_upright'])}).")  # fmt: skip
             else:
                 text = f"no concept that does placed {MIN_PLACED} or more targets within {tol:g} m."
@@ -403,18 +408,18 @@ def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
     for r in sorted(radii, key=float):
         if float(r) == tol:
             continue
-        alt: dict[str, str | None] = {}
+        alt: dict[str, list[str] | None] = {}
         for sea in seas:
             rows = [(c.concept, s["operations_by_radius"][r]) for c, s in zip(cells, summaries, strict=True)
                     if c.sea == sea]  # fmt: skip
             costs = [(o["cost_per_lander_usd"] / o["p_placed_within_tolerance"], name) for name, o in rows
                      if round(o["p_placed_within_tolerance"] * o["targets_per_trial"] * trade.trials) >= MIN_PLACED]
-            labels = _tie_labels(sorted(costs))
-            alt[sea] = labels[0] if labels else None
+            groups = _tie_groups(sorted(costs))
+            alt[sea] = groups[0] if groups else None
         changed = [s for s in seas if alt[s] != best[s]]
         if changed:
             lines.append(f"With a {float(r):g} m tolerance instead, the best concept becomes "
-                         + ", ".join(f"{alt[s] or 'undecided'} on {s}" for s in changed)
+                         + ", ".join(f"{_label(alt[s]) or 'undecided'} on {s}" for s in changed)
                          + ": the tolerance is an assumption that changes the recommendation.")  # fmt: skip
         else:
             lines.append(f"With a {float(r):g} m tolerance the recommendation is unchanged on every sea.")
@@ -427,10 +432,15 @@ def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
     return lines
 
 
+def adaptive_pairs(cells: list[TradeCell]) -> list[tuple[str, str]]:
+    """(variant, concept) for every ``<concept>+adaptive`` variant of the trade, in order."""
+    return list(dict.fromkeys((c.concept, c.concept.removesuffix("+adaptive")) for c in cells
+                              if c.concept.endswith("+adaptive")))  # fmt: skip
+
+
 def _adaptive(cells, summaries) -> list[str]:
     by = {(c.concept, c.sea): s for c, s in zip(cells, summaries, strict=True)}
-    pairs = [(c, c.removesuffix("+adaptive")) for c, _ in by if c.endswith("+adaptive")]
-    pairs = list(dict.fromkeys(pairs))
+    pairs = adaptive_pairs(cells)
     if not pairs:
         return []
     rows = len(by[next(iter(by))].get("error_by_drop_m", [])) or 2

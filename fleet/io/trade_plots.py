@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from fleet.io.plots import _plt
+from fleet.trade import adaptive_pairs
 
 
 def write_all(frame, cells, summaries, out: Path) -> dict[str, Path]:
@@ -118,7 +119,7 @@ def _ranking(plt, frame, cells, summaries):
 
 def _adaptive(plt, frame, cells, summaries):
     by = {(c.concept, c.sea): s for c, s in zip(cells, summaries, strict=True)}
-    pairs = list(dict.fromkeys((c, c.removesuffix("+adaptive")) for c, _ in by if c.endswith("+adaptive")))
+    pairs = adaptive_pairs(cells)
     if not pairs:
         return None
     seas = list(dict.fromkeys(s for _, s in by))

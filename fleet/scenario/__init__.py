@@ -13,7 +13,7 @@ from pydantic import BaseModel, ValidationError
 from fleet.scenario.compose import Composed, overlay, read_composed
 from fleet.scenario.migrate import SchemaMigrationWarning, renamed
 from fleet.scenario.schema import FILE_MARK, SCHEMA_VERSION, Scenario
-from fleet.scenario.yamlio import InputError, apply_overrides, locate
+from fleet.scenario.yamlio import InputError, apply_overrides, locate, read_yaml
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -27,6 +27,7 @@ __all__ = [
     "validate_data",
     "scenario_content",
     "scenario_sha256",
+    "file_kind",
     "format_validation_error",
     "time_step_problem",
 ]
@@ -143,6 +144,20 @@ def time_step_problem(scenario: Scenario) -> str | None:
         return (f"{dt:g} s is longer than 1/{MIN_DESCENT_STEPS} of the fastest descent ({descent:g} s): "
                 "fixes, control and landing would act a few times at most; use a shorter step")  # fmt: skip
     return None
+
+
+def file_kind(path: str | Path) -> str:
+    """What a fleet YAML file is: ``trade`` (it lists concepts), ``sweep`` (grid or zip axes), ``scenario`` (it has
+    vehicles once its ``base:`` chain is read) or ``fragment`` (a sea, a site: no vehicles). InputError if unreadable."""
+    from fleet.scenario.compose import read_composed
+
+    data, _ = read_yaml(path)
+    if isinstance(data, dict) and "concepts" in data:
+        return "trade"
+    if isinstance(data, dict) and ("grid" in data or "zip" in data):
+        return "sweep"
+    composed = read_composed(path).data
+    return "scenario" if not isinstance(composed, dict) or "fleet" in composed else "fragment"
 
 
 def load_scenario(

@@ -79,6 +79,19 @@ def _absolute_files(node: Any, folder: Path) -> None:
             _absolute_files(v, folder)
 
 
+def named_file(folder: Path, name: str, source: str, line: int | None, field: str, must_exist: bool = True) -> Path:
+    """The file a field of ``source`` names, relative to ``folder``, resolved: a one-line InputError for a name
+    no file system takes (a NUL byte, too long) and, with ``must_exist``, for a missing file."""
+    try:
+        target = (folder / name).resolve()
+        exists = target.is_file()
+    except (ValueError, OSError) as exc:
+        raise InputError(source, line, field, f"not a usable file name ({exc})") from None
+    if must_exist and not exists:
+        raise InputError(source, line, field, f"file not found: {target}")
+    return target
+
+
 def read_composed(path: str | Path) -> Composed:
     """Read a scenario file and the chain of files it is based on; merge them (top file wins).
 
@@ -104,16 +117,12 @@ def read_composed(path: str | Path) -> Composed:
             break
         if not isinstance(base, str) or not base.strip():
             raise InputError(source, line, "base", f"expected the name of a scenario file, got {base!r}")
-        try:
-            target = (Path(source).parent / base).resolve()
-            exists = target.is_file()
-        except (ValueError, OSError) as exc:  # a NUL byte, a name too long
-            raise InputError(source, line, "base", f"not a usable file name ({exc})") from None
+        target = named_file(Path(source).parent, base, source, line, "base", must_exist=False)
         seen = [p for p, _ in chain]
         if target in seen:
             names = [s for _, s in chain[seen.index(target):]] + [chain[seen.index(target)][1]]
             raise InputError(source, line, "base", "base cycle: " + " -> ".join(names))
-        if not exists:
+        if not target.is_file():
             raise InputError(source, line, "base", f"file not found: {target}")
         if len(chain) >= MAX_CHAIN:
             raise InputError(source, line, "base", f"base chain longer than {MAX_CHAIN} files")

@@ -155,11 +155,13 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[tuple, int]]:
 
 
 def apply_overrides(
-    data: Any, overrides: list[str] | dict[str, Any] | None, source: str
+    data: Any, overrides: list[str] | dict[str, Any] | None, source: str, flat: tuple[str, ...] = ()
 ) -> tuple[Any, set[tuple]]:
     """Apply ``dotted.path=value`` overrides to nested dicts (values parsed as YAML).
 
-    Returns the new data and the set of overridden paths.
+    ``flat``: top-level sections whose keys are themselves dotted paths (a
+    sweep's ``grid``, ``zip``, ``set``): ``grid.a.b=[1, 2]`` sets the key
+    ``"a.b"`` of ``grid``. Returns the new data and the set of overridden paths.
     """
     if not overrides:
         return data, set()
@@ -185,6 +187,8 @@ def apply_overrides(
         parts = tuple(p for p in key.split("."))
         if not key or any(not p for p in parts):
             raise InputError("--set", None, key or "(empty)", "empty path component")
+        if parts[0] in flat and len(parts) > 1:
+            parts = (parts[0], ".".join(parts[1:]))
         node = data
         for i, p in enumerate(parts[:-1]):
             nxt = node.get(p) if isinstance(node, dict) else None

@@ -6,6 +6,11 @@
 # Assumptions: HiPAP 500-class accuracy (preset hipap_500); a TCXO clock
 # (1 ppm drift, preset tcxo) synchronised on deck to 0.1 ms; fixes reach the
 # ship as the signal arrives; the ship's GPS 0.5 m and station wander 2 m.
+# Caveat (tests/concepts): against concept 1's idealised thesis_hold fixes (one per
+# round trip, as if each body had the transducer to itself) it fixes less often
+# (every 4 s); the twice-the-rate gain is against a shared two-way channel. Its
+# smaller knowledge error in the trade is the HiPAP 500 accuracy it assumes:
+# concept 1 with the same accuracy knows as well.
 base: 01_tracking.yaml
 name: concept-02-owtt
 description: Tracked reference lander, one-way travel time fixes on synchronised clocks.

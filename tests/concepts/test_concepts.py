@@ -120,10 +120,21 @@ def test_tracking_changes_knowledge_not_placement(cells):
     assert not s["operations"]["survey_needed"] and plain.summary["operations"]["survey_needed"]
 
 
-def test_owtt_fixes_more_often_and_knows_better_than_two_way(cells):
-    two = _run(cells[("01_tracking", "study")], 40).summary
-    one = _run(cells[("02_owtt", "study")], 40).summary
-    assert one["mean_fixes"] > 1.5 * two["mean_fixes"] or one["knowledge_rmse_ci95_m"][1] < two["knowledge_rmse_ci95_m"][0]
+def test_owtt_fixes_on_its_slot_cycle_and_its_gain_is_the_usbl_accuracy(cells):
+    """Concept 2 fixes each body once per cycle of 8 slots of 0.5 s (4 s); against the study's idealised
+    thesis_hold (one fix per round trip, about 2.3 s mean here) it fixes less often. Its better knowledge error in
+    the trade comes from the HiPAP 500 accuracy it assumes: concept 1 given the same accuracy knows as well."""
+    one_way = _run(cells[("02_owtt", "study")], 40).summary
+    assert one_way["mean_fix_interval_s"] == pytest.approx(8 * 0.5, rel=0.01)
+    two = cells[("01_tracking", "study")]
+    same_usbl = two.model_copy(update={"navigation": two.navigation.model_copy(
+        update={"preset": "hipap_500", "bearing_sigma_deg": None})})  # fmt: skip
+    thesis = _run(two, 40).summary
+    matched = _run(same_usbl, 40).summary
+    assert thesis["mean_fix_interval_s"] < one_way["mean_fix_interval_s"]
+    assert one_way["knowledge_rmse_ci95_m"][1] < thesis["knowledge_rmse_ci95_m"][0]  # the trade's 5.6 against 10.9 m
+    lo, hi = matched["knowledge_rmse_ci95_m"]
+    assert lo < one_way["knowledge_rmse_m"] < hi  # and it is the accuracy's, not one-way ranging's
 
 
 def _halves(sc, trials):
@@ -162,3 +173,16 @@ def test_the_ship_keeps_the_body_it_believes_closest(cells):
     assert (believed["vehicle"].to_numpy() == kept["vehicle"].to_numpy()).all()
     truly = by["error_m"].min().to_numpy()
     assert (kept["error_m"].to_numpy() >= truly).all() and (kept["error_m"].to_numpy() > truly).any()
+
+
+def test_adaptive_aiming_puts_the_last_drop_on_target_in_a_steady_current():
+    """No noise, a steady 0.05 m/s current (200 m of drift): the eighth drop, aimed by seven earlier tracks, lands
+    within a metre (the drift below each drop's last depth bin is extrapolated, else half a bin is lost)."""
+    over = {"deployment.release": "adaptive", "fleet.lander.sway_sigma_m_per_sqrt_s": 0.0,
+            "ocean.current.kind": "profile", "ocean.current.profile.depths_m": [0, 6000],
+            "ocean.current.profile.east_mps": [0.05, 0.05], "ocean.current.profile.north_mps": [0.0, 0.0],
+            "navigation.bearing_sigma_deg": 0.0, "ocean.seafloor.kind": "flat"}  # fmt: skip
+    sc = fleet.load_scenario(SCENARIOS / "concepts" / "01_tracking.yaml", overrides=over)
+    err = _run(sc, 2).landings.groupby("vehicle")["error_m"].mean().to_numpy()
+    assert err[0] == pytest.approx(200.0, rel=1e-3)  # the first drop has nothing to learn from
+    assert np.all(np.diff(err) < 0) and err[-1] < 1.0, err

@@ -85,11 +85,13 @@ def mutated(draw, path):
     return yaml.safe_dump(data, sort_keys=False)
 
 
-def _only_input_errors(fn, text, folder, name):
-    f = folder / name
+def _loads_or_one_line(source: Path, text: str, load) -> None:
+    """Write a mutated file beside ``source`` (bases and relative files still resolve) and ``load(path)`` it:
+    it works, or raises a one-line InputError; anything else fails the test."""
+    f = source.parent / f"fuzz-{source.name}"
     f.write_text(text)
     try:
-        fn(f)
+        load(f)
     except InputError as err:
         assert "\n" not in str(err), str(err)
     finally:
@@ -100,46 +102,27 @@ def _only_input_errors(fn, text, folder, name):
 pytestmark = pytest.mark.filterwarnings("ignore::fleet.scenario.SchemaMigrationWarning")
 
 FUZZ = settings(max_examples=10_000, deadline=None, derandomize=True, database=None,
-                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])  # fmt: skip
+                suppress_health_check=[HealthCheck.too_slow])  # fmt: skip
 
 
-@pytest.mark.parametrize("path", FILES[:1], ids=["all-shipped-scenarios"])
 @FUZZ
 @given(data=st.data())
-def test_mutated_scenarios_load_or_give_one_line(path, data, tmp_path):
+def test_mutated_scenarios_load_or_give_one_line(data):
     source = data.draw(st.sampled_from(FILES))
-    text = data.draw(mutated(source))
-    # written beside the original so relative files and bases still resolve
-    _only_input_errors(load_scenario, text, source.parent, f"fuzz-{source.name}")
+    _loads_or_one_line(source, data.draw(mutated(source)), load_scenario)
 
 
 @settings(FUZZ, max_examples=1_000)
 @given(data=st.data())
-def test_mutated_sweeps_build_or_give_one_line(data, tmp_path):
+def test_mutated_sweeps_build_or_give_one_line(data):
     from fleet.sweep import build_cells, load_sweep
 
-    text = data.draw(mutated(SWEEP))
-    f = SWEEP.parent / ".fuzz-sweep.yaml"
-    f.write_text(text)
-    try:
-        build_cells(load_sweep(f), f)
-    except InputError as err:
-        assert "\n" not in str(err)
-    finally:
-        f.unlink(missing_ok=True)
+    _loads_or_one_line(SWEEP, data.draw(mutated(SWEEP)), lambda f: build_cells(load_sweep(f), f))
 
 
 @settings(FUZZ, max_examples=300)
 @given(data=st.data())
-def test_mutated_trades_build_or_give_one_line(data, tmp_path):
+def test_mutated_trades_build_or_give_one_line(data):
     from fleet.trade import build_trade_cells, load_trade
 
-    text = data.draw(mutated(TRADE))
-    f = TRADE.parent / ".fuzz-trade.yaml"
-    f.write_text(text)
-    try:
-        build_trade_cells(load_trade(f), f)
-    except InputError as err:
-        assert "\n" not in str(err)
-    finally:
-        f.unlink(missing_ok=True)
+    _loads_or_one_line(TRADE, data.draw(mutated(TRADE)), lambda f: build_trade_cells(load_trade(f), f))

@@ -90,7 +90,8 @@ def test_a_base_cycle_is_one_line(tmp_path):
     p = tmp_path / "trade.yaml"
     p.write_text(f"schema_version: 2\nname: t\nconcepts: [{a}]\nseas: [{SEAS / 'study.yaml'}]\n")
     err = _one_line_exit_2(["trade", str(p), "--out", str(tmp_path / "o")], "")
-    assert "base" in err and "cycle" in err
+    assert err.startswith((str(a), str(b))), err  # a file of the chain, not the trade file
+    assert ": base: base cycle:" in err
 
 
 def test_a_trade_naming_a_missing_concept_names_the_trade_file_and_field(tmp_path):
@@ -180,7 +181,8 @@ def test_tracking_and_adaptive_refuse_the_step_loop_and_the_environments():
 
 def test_evaluate_on_an_adaptive_scenario_is_one_line(tmp_path):
     err = _one_line_exit_2(["evaluate", "kalman", str(CONCEPTS / "05_glider.yaml"), "--set",
-                            "deployment.release=adaptive", "--out", str(tmp_path / "o")], "")  # fmt: skip
+                            "deployment.release=adaptive", "--out", str(tmp_path / "o")],
+                           CONCEPTS / "05_glider.yaml")  # fmt: skip
     assert "adaptive" in err and "Traceback" not in err
 
 
