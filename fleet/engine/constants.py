@@ -70,6 +70,7 @@ STREAM_FAULT = 9  # injected faults: which vehicles fail, the keys of their per-
 STREAM_NAVIGATION = 10  # systematic USBL errors: per-trial mounting, white attitude and heading, jitter
 STREAM_CAMERA = 11  # the camera laws' pixel noise (fleet.guidance.camera_law)
 STREAM_CALIBRATION = 13  # a seabed reference's survey fixes, per trial (fleet.physics.acoustics.calibration)
+STREAM_SITE = 14  # where each trial's row sits on the site (deployment.targets.origin_spread_m)
 STREAM_RETRY = 12  # the key of a retry's own streams (fleet.engine.attempts): (RETRY, attempt) after the subsystem
 
 #: Default limit on simulated time, as a multiple of the slowest nominal

@@ -56,6 +56,7 @@ from fleet.physics.landing import (
     turn_of,
 )
 from fleet.physics.ocean.currents import drift_velocity, move_water
+from fleet.physics.ocean.seafloor import site_floor
 from fleet.physics.ship import move_ship, wander_coefficients
 from fleet.physics.vehicles.dynamic import (
     integrate,
@@ -193,12 +194,13 @@ def move_vehicle(p, s, streams, commands, i, j, start, span):
     noise = pj.noise_m_per_sqrt_s
     n1 = normal(streams.process)
     n2 = normal(streams.process)
-    body, touched = move_body(p.dynamic, p, j, r, pj, Motion(vx, vy, cu, cv, noise * n1, noise * n2), start, avail,
-                              span.sqdt)  # fmt: skip
+    floor = site_floor(p.floor, s.ship[i].row_offset_m)  # the seafloor under this trial's row
+    body, touched = move_body(p.dynamic, p, floor, j, r, pj, Motion(vx, vy, cu, cv, noise * n1, noise * n2), start,
+                              avail, span.sqdt)  # fmt: skip
     if body:
         return touched
     zdot = dive_rate(pj.model, speed2, r.trim_dive_mps)
-    h, touchdown = descend(p.floor, p.shapes, shape_of(p.shapes, j, r.legs_failed),
+    h, touchdown = descend(floor, p.shapes, shape_of(p.shapes, j, r.legs_failed),
                            Path(x, y, d, zdot, vx + cu, vy + cv, noise * n1, noise * n2), avail, cfg.depth_m,
                            UPRIGHT)  # fmt: skip
     sig = noise * (span.sqdt if h == cfg.dt_s else math.sqrt(h))
@@ -219,7 +221,7 @@ def move_vehicle(p, s, streams, commands, i, j, start, span):
     lateral2 = speed2
     if drifting:  # over the ground: commanded plus the water's motion
         lateral2 = (vx + cu) * (vx + cu) + (vy + cv) * (vy + cv)
-    land(p, j, r, pj, (x, y), (zdot, lateral2), start + h, UPRIGHT, cfg.depth_m)
+    land(p, floor, j, r, pj, (x, y), (zdot, lateral2), start + h, UPRIGHT, cfg.depth_m)
     return True
 
 
@@ -241,12 +243,12 @@ def command_of(commands, i, j, pj, r):
     return study_law(pj, r.filt_rad, r.fix_off_m, r.fixes, r.depth_m)
 
 
-def _no_body(dyn, p, j, r, pj, m, start, avail, sqdt):
+def _no_body(dyn, p, floor, j, r, pj, m, start, avail, sqdt):
     return False, False
 
 
 @optional(_no_body)
-def move_body(dyn, p, j, r, pj, m, start, avail, sqdt):
+def move_body(dyn, p, floor, j, r, pj, m, start, avail, sqdt):
     """(moved as a body, touched down): vehicle j of the dynamic model over ``avail`` s from ``start``.
 
     The body is integrated over the step (:func:`fleet.physics.vehicles.dynamic.integrate`;
@@ -272,7 +274,7 @@ def move_body(dyn, p, j, r, pj, m, start, avail, sqdt):
     dx, dy, dz = integrate(dp, r, m.cu, m.cv, c1, c2, inner, avail, substeps_of(dp, avail))
     turn = turn_of(r.body_axis[0], r.body_axis[1], r.body_axis[2])  # the mesh turned with the body (step's end)
     bottom = cfg.depth_m - reach_below(dp, turn)  # where the reference stops on a flat floor
-    h, touchdown = descend(p.floor, p.shapes, shape_of(p.shapes, j, r.legs_failed),
+    h, touchdown = descend(floor, p.shapes, shape_of(p.shapes, j, r.legs_failed),
                            Path(x, y, d, dz / avail, dx / avail, dy / avail, m.sig1, m.sig2), avail, bottom,
                            turn)  # fmt: skip
     if touchdown and h < avail:
@@ -295,7 +297,7 @@ def move_body(dyn, p, j, r, pj, m, start, avail, sqdt):
     if not touchdown:
         r.depth_m = d + dz
         return True, False
-    land(p, j, r, pj, (x, y), (uz, ux * ux + uy * uy), start + h, turn, bottom)
+    land(p, floor, j, r, pj, (x, y), (uz, ux * ux + uy * uy), start + h, turn, bottom)
     return True, True
 
 
@@ -405,17 +407,18 @@ def count_fix(r, arrived, valid):
 
 
 @compiled
-def land(p, j, r, pj, at, hit, when, turn, flat_rest):
+def land(p, floor, j, r, pj, at, hit, when, turn, flat_rest):
     """Touchdown at ``at`` (x, y): the body comes to rest or tips, its legs level it, its impact
     (docs/engine.md; fleet.physics.landing.rest_pose), once per touchdown.
 
+    ``floor``: the seafloor under the trial's row (:func:`fleet.physics.ocean.seafloor.site_floor`; None: flat).
     ``hit``: (dive rate, lateral speed squared) at touchdown; ``turn``: the
     body's :class:`fleet.physics.landing.Turn` at touchdown (a dynamic body's; the pose it settles from);
     ``flat_rest``: where the reference rests on a flat floor. The body's axis at rest goes to ``body_axis``.
     """
     zdot, lateral2 = hit
     failed = r.legs_failed  # its legs stay folded (a body without legs: the same shape either way)
-    pose = rest_pose(p.shapes, p.floor, j, turn, Landing(at[0], at[1], flat_rest, p.config.depth_m,
+    pose = rest_pose(p.shapes, floor, j, turn, Landing(at[0], at[1], flat_rest, p.config.depth_m,
                                                          0.0 if failed else pj.leg_travel_m, failed))  # fmt: skip
     r.pos_m[0] = pose.x
     r.pos_m[1] = pose.y

@@ -84,20 +84,21 @@ class Streams(NamedTuple):
     current: np.random.Generator
     fault: np.random.Generator
     navigation: np.random.Generator
+    site: np.random.Generator
 
     @classmethod
     def for_block(cls, seed: int, block: int, attempt: int = 0) -> Streams:
         """The streams of block ``block`` (trials 1000 b ..), keyed by (seed, block, subsystem).
 
         ``attempt`` a > 0 (a retry, fleet.engine.attempts): the sea's streams (the ship's wander, the shared
-        current) are the block's own, the new bodies' (sway, fixes, clocks, legs, contacts, ballast, faults,
+        current, the row's place on the site) are the block's own, the new bodies' (sway, fixes, clocks, legs, contacts, ballast, faults,
         the per-fix navigation errors) are keyed by (RETRY, a) as well; the trial's mounting misalignment is
-        the first attempt's (kept by the caller).
+        the first attempt's (kept by the caller, as is the row's place).
         """
-        sea = (C.STREAM_SHIP, C.STREAM_CURRENT)
+        sea = (C.STREAM_SHIP, C.STREAM_CURRENT, C.STREAM_SITE)
         ids = (C.STREAM_PROCESS, C.STREAM_MEASUREMENT, C.STREAM_SHIP, C.STREAM_CHANNEL, C.STREAM_CLOCK,
                C.STREAM_LANDING, C.STREAM_COLLISION, C.STREAM_BALLAST, C.STREAM_CURRENT, C.STREAM_FAULT,
-               C.STREAM_NAVIGATION)  # fmt: skip
+               C.STREAM_NAVIGATION, C.STREAM_SITE)  # fmt: skip
         key = () if attempt == 0 else (C.STREAM_RETRY, int(attempt))
         return cls(*(stream(seed, block, sub, *(() if sub in sea else key)) for sub in ids))
 
@@ -152,6 +153,9 @@ def initial_state(params: Params, trials: int, streams: Streams) -> FleetState:
     ship["gps_t_s"] = -np.inf
     if p.nav is not None:
         ship["mount_rad"] = draw_mounting(params.scenario, n, streams.navigation)
+    spread = params.scenario.deployment.targets.origin_spread_m
+    if spread > 0:  # the row's place on the site (its seafloor read there: kernel.site_floor)
+        ship["row_offset_m"] = spread * (2.0 * streams.site.random((n, 2)) - 1.0)
     veh = state_zeros((n, v), VEHICLE)
     veh["pos_m"] = veh["prev_pos_m"] = p.vehicles["release_m"]
     veh["next_fix_s"] = p.vehicles["drop_s"] + p.config.first_fix_s
@@ -387,14 +391,14 @@ def rollout(params: Params, trials: int, streams: Streams, sink: Sink | None = N
     ``policy`` for the ``external`` ones) are stepped from Python too, their
     :class:`~fleet.guidance.driver.Driver` giving each step's commands.
     ``skip`` (trials, vehicles): bodies that never drop (a retry's, fleet.engine.attempts);
-    ``ship_from`` (trials,) SHIP records whose mounting misalignment and calibration to keep (a retry's
-    ship is the same ship, its bias and its estimate of it the same).
+    ``ship_from`` (trials,) SHIP records whose mounting misalignment, calibration and row's place to keep
+    (a retry's ship is the same ship, its bias and its estimate of it the same, on the same site).
     """
     state = initial_state(params, trials, streams)
     if skip is not None:
         state.kernel.vehicles["status"][skip] = SKIPPED
     if ship_from is not None:
-        for name in ("mount_rad", "cal_b", "cal_on"):
+        for name in ("mount_rad", "cal_b", "cal_on", "row_offset_m"):
             state.kernel.ship[name] = ship_from[name]
     calibrating = params.kernel.calibration is not None
     driver = Driver(params, trials, policy, block=first_trial // C.BLOCK_TRIALS)  # the block keys the cameras' draws

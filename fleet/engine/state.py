@@ -138,9 +138,11 @@ VEHICLE = record_dtype(
 #: (mount_rad (3): roll, pitch, yaw), the ship's correlated GPS error (gps_m (2)) and its time (gps_t_s);
 #: its heading (heading_rad, from north clockwise: the frame those errors act in); a seabed reference's
 #: estimate of its angle bias (cal_b (2): starboard, forward, rad; cal_on: made; fleet.physics.acoustics.calibration).
+#: Where the trial's row sits on the site (row_offset_m (2), m: the seafloor is read at a point plus it;
+#: deployment.targets.origin_spread_m).
 SHIP = record_dtype(("pos_m", "f8", (2,)), ("prev_m", "f8", (2,)), ("wander_m", "f8", (2,)),
                     ("mount_rad", "f8", (3,)), ("gps_m", "f8", (2,)), ("gps_t_s", "f8"), ("heading_rad", "f8"),
-                    ("cal_b", "f8", (2,)), ("cal_on", "i1"))  # fmt: skip
+                    ("cal_b", "f8", (2,)), ("cal_on", "i1"), ("row_offset_m", "f8", (2,)))  # fmt: skip
 
 
 class Fields:

@@ -73,7 +73,7 @@ def observe(state, params, neighbours: int = 0, altimeter_range_m: float = ALTIM
     out[..., FIX_AGE] = np.where(has, t - valid, np.maximum(since_drop, 0.0))
     out[..., FIXES] = veh.fixes
     out[..., DEPTH] = veh.depth_m
-    out[..., ALTITUDE] = _altitude(veh, params, altimeter_range_m)
+    out[..., ALTITUDE] = _altitude(veh, state.ship.row_offset_m, params, altimeter_range_m)
     out[..., DIVE_RATE] = veh.dive_mps
     out[..., SINCE_DROP] = since_drop
     if neighbours:
@@ -81,7 +81,7 @@ def observe(state, params, neighbours: int = 0, altimeter_range_m: float = ALTIM
     return out
 
 
-def _altitude(veh, params, range_m: float) -> np.ndarray:
+def _altitude(veh, row_offset_m, params, range_m: float) -> np.ndarray:
     status = veh.status
     depth = veh.depth_m
     if range_m <= 0.0:  # no altimeter: -1 until the body rests (then 0)
@@ -89,7 +89,7 @@ def _altitude(veh, params, range_m: float) -> np.ndarray:
     if params.heightfield is None:
         floor = np.full(depth.shape, params.scenario.ocean.depth_m)
     else:
-        pos = veh.pos_m
+        pos = veh.pos_m + row_offset_m[:, None, :]  # the seafloor under the trial's row
         floor = params.heightfield.depth_at(pos[..., 0], pos[..., 1])
     alt = np.maximum(floor - depth, 0.0)
     alt = np.where(status == PENDING, -1.0, alt)

@@ -39,6 +39,7 @@ LANDING_COLUMNS = (
     "seafloor_depth_m", "rest_depth_m", "altitude_at_landing_m", "slope_deg", "tilt_deg", "stable", "upright", "legs_deployed", "impact_energy_j",
     "replies_lost", "replies_garbled", "collided", "damaged", "landed",
     "release_x_m", "release_y_m", "estimate_x_m", "estimate_y_m", "knowledge_error_m", "kept", "attempts", "final_error_m",
+    "target_slope_deg", "row_offset_x_m", "row_offset_y_m",
 )  # fmt: skip
 COLLISION_COLUMNS = ("time_s", "trial", "vehicle_a", "vehicle_b", "relative_speed_mps", "phase", "damaged", "obstacle")
 
@@ -106,6 +107,16 @@ class Results:
         ch = self.state.channel
         return ch.vehicle[name] if ch is not None else np.zeros(self.state.vehicles.status.shape, dtype)
 
+    def _target_slope(self) -> np.ndarray:
+        """(n, v) the seafloor's slope (degrees) under each target, where the trial's row sits on the site
+        (0 on a flat floor)."""
+        hf = self.params.heightfield
+        n, v = self.state.trials_shape
+        if hf is None:
+            return np.zeros((n, v))
+        at = self.params.target_m[None, :, :] + self.state.ship.row_offset_m[:, None, :]
+        return hf.slope_deg_at(at[..., 0], at[..., 1])
+
     def _per_vehicle(self) -> dict[str, np.ndarray]:
         """Per-vehicle figures as (trials, vehicles) arrays, shared by landings and summary."""
         s = self.state.vehicles
@@ -156,6 +167,7 @@ class Results:
             "upright": landed & s.stable & (s.tilt_deg <= self.scenario.scoring.max_tilt_deg),
             "legs_deployed": landed & legs,
             "impact_energy_j": np.where(landed, s.impact_energy_j, np.nan),
+            "target_slope_deg": self._target_slope(),
             "drop_time_s": drop,
             "attempts": last + 1,
             "attempt_error_m": tries,  # (A, n, v): every attempt's errors, the operations' input
@@ -221,6 +233,9 @@ class Results:
                     "kept": pv["kept"].ravel(),
                     "attempts": pv["attempts"].ravel(),
                     "final_error_m": pv["final_error_m"].ravel(),
+                    "target_slope_deg": pv["target_slope_deg"].ravel(),
+                    "row_offset_x_m": np.repeat(self.state.ship.row_offset_m[:, 0], v),
+                    "row_offset_y_m": np.repeat(self.state.ship.row_offset_m[:, 1], v),
                 }
             )
         return self._landings
@@ -286,6 +301,11 @@ class Results:
                 k = int(pv[key].sum())
                 out[f"p_{key}"] = k / landed.size if landed.size else math.nan
                 out[f"p_{key}_ci95"] = list(wilson(k, landed.size)) if landed.size else [math.nan, math.nan]
+            # what P(upright) was measured on: the row's independent places (one per trial when it moves over
+            # the site), the slopes under its targets and where the bodies came to rest
+            out["row_placements"] = n if sc.deployment.targets.origin_spread_m > 0 else 1
+            out["target_slope_deg"] = _slopes(pv["target_slope_deg"])
+            out["landing_slope_deg"] = _slopes(pv["slope_deg"][landed])
             contacts = self.state.contacts
             phases = [c.phase for c in contacts]
             out["collisions_per_trial"] = len(phases) / n
@@ -383,6 +403,14 @@ class Results:
         paths["summary"] = out / "summary.json"
         write_json(paths["summary"], self.summary.with_deprecated())
         return paths
+
+
+def _slopes(slope: np.ndarray) -> dict[str, float]:
+    """The distribution of seafloor slopes (degrees): mean, 10th, 50th and 90th percentiles, maximum."""
+    flat = slope.ravel()
+    q = np.percentile(flat, [10, 50, 90]) if flat.size else [math.nan] * 3
+    return {"mean": _mean(flat), "p10": float(q[0]), "median": float(q[1]), "p90": float(q[2]),
+            "max": float(flat.max()) if flat.size else math.nan}
 
 
 def _by_drop(error_m: np.ndarray, inside: np.ndarray, per_target: int) -> tuple[list[list[float]], dict]:

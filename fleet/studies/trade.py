@@ -45,7 +45,8 @@ COLUMNS = (
     "ship_hours_per_lander_ci95", "landers_per_ship_day", "landers_per_ship_day_ci95", "p_placed_within_tolerance",
     "placed_fraction", "placed_fraction_ci95", "placed_targets", "ship_hours", "mean_attempts", "collisions_per_100_drops", "collisions_per_100_drops_ci95", "p_upright", "p_upright_ci95",
     "mean_impact_energy_j", "cost_per_lander_usd", "cost_per_lander_usd_ci95", "cost_index", "cost_index_ci95",
-    "cost_per_placed_lander_usd", "tolerance_m", "cell_id",
+    "cost_per_placed_lander_usd", "row_placements", "target_slope_median_deg", "target_slope_p90_deg",
+    "landing_slope_median_deg", "landing_slope_p90_deg", "tolerance_m", "cell_id",
 )  # fmt: skip
 
 
@@ -192,6 +193,10 @@ def _row(c: TradeCell, s: dict) -> dict[str, Any]:
         "cost_per_lander_usd_ci95": _pair(ops["cost_per_lander_usd_ci95"]),
         "cost_index": math.nan, "cost_index_ci95": nan2,
         "cost_per_placed_lander_usd": ops["cost_per_lander_usd"] / placed if placed > 0 else math.inf,
+        "row_placements": s["row_placements"],
+        "target_slope_median_deg": s["target_slope_deg"]["median"], "target_slope_p90_deg": s["target_slope_deg"]["p90"],
+        "landing_slope_median_deg": s["landing_slope_deg"]["median"],
+        "landing_slope_p90_deg": s["landing_slope_deg"]["p90"],
         "tolerance_m": sc.scoring.tolerance_m, "cell_id": c.cell.key,
     }  # fmt: skip
 
@@ -455,7 +460,7 @@ def _recommendation(trade, frame, seas, summaries, cells, tol) -> list[str]:
               f"and mass; the navigation ({_navigation(cells)}); the "
               "glider's command is known to the ship's tracking filter; a retry flies later in the same trial's "
               "sea, with the same USBL misalignment (fleet.engine.attempts).", ""]  # fmt: skip
-    return lines + caveats(cells)
+    return lines + caveats(cells, frame)
 
 
 def _navigation(cells: list[TradeCell]) -> str:

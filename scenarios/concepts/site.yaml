@@ -29,11 +29,22 @@
 # bearing noise, no bias, straight rays) remains in the trade as the
 # +study_idealisation variants.
 #
-# Seafloor: a seeded Gaussian random terrain of 4 m RMS height and 40 m
-# correlation length (slopes of about 10-15 degrees, rough continental-slope
-# ground), the same in every trial and every concept, so upright rates
-# compare. The study's sea is flat; the site is not: its roughness changes
-# landing depths by metres, not placement.
+# Seafloor: a seeded Gaussian random terrain of h = 4 m RMS height and
+# L = 40 m correlation length (covariance exp(-r^2 / L^2)), rough
+# continental-slope ground, the same terrain in every concept. Its gradient
+# has sqrt(2) h / L = 0.141 RMS per axis, so the slope under a point is
+# Rayleigh-distributed: median atan(0.141 sqrt(2 ln 2)) = 9.4 degrees, mean
+# atan(0.141 sqrt(pi / 2)) = 10.0, 90th percentile atan(0.141 sqrt(2 ln 10))
+# = 16.9 (tests/unit/test_site_placement.py checks the targets' slopes
+# against it). Targets across the site: each trial places the row anywhere
+# within +/- 400 m (east and north) of its nominal place
+# (deployment.targets.origin_spread_m), so P(upright) is the vehicle's on
+# this kind of floor, not on the eight spots under one fixed row (the
+# trade's report gives the slopes the targets met). The placements are
+# drawn from the trade's seed, so every concept meets the same ones. The
+# grid's half-width, 1400 m, holds the moved row: 700 m of row + 400 m +
+# 200 m of drift (5 % of the depth) = 1300 m. The study's sea is flat; the
+# site is not: its roughness changes landing depths by metres, not placement.
 base: ../seas/study.yaml
 schema_version: 2
 name: trade-site
@@ -47,7 +58,7 @@ ocean:
     rms_height_m: 4.0
     correlation_length_m: 40.0
     seed: 11
-    extent_m: 1200.0
+    extent_m: 1400.0
     resolution_m: 4.0
   sound_speed_profile:
     kind: munk
@@ -71,6 +82,7 @@ deployment:
     layout: line
     spacing_m: 100.0
     heading_deg: 90.0
+    origin_spread_m: 400.0
   retry:
     # a lander outside the tolerance is recovered and redeployed, at most 3 attempts in all
     max_attempts: 3

@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fleet.engine.jit import compiled
+from fleet.engine.jit import compiled, optional
 from fleet.engine.modes import ModeEnum
 
 
@@ -119,6 +119,17 @@ def floor_depth(floor, x, y):
     ty = fy - iy
     return ((1 - ty) * ((1 - tx) * grid[iy, ix] + tx * grid[iy, ix + 1])
             + ty * ((1 - tx) * grid[iy + 1, ix] + tx * grid[iy + 1, ix + 1]))  # fmt: skip
+
+
+def _no_floor(floor, offset):
+    return floor
+
+
+@optional(_no_floor)
+def site_floor(floor, offset):
+    """The seafloor under a trial's row: ``floor`` read at a point plus ``offset`` (m, the trial's
+    ``row_offset_m``: deployment.targets.origin_spread_m), so the row sits elsewhere on the site; None stays None."""
+    return Floor(floor.depth_m, floor.x0 - offset[0], floor.y0 - offset[1], floor.dx)
 
 
 def _bilinear(grid, x0, y0, dx, x, y):

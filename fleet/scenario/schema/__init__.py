@@ -80,6 +80,29 @@ from fleet.scenario.schema.vehicles import (
 )
 
 
+def _check_spread(sc: Scenario) -> None:
+    """``deployment.targets.origin_spread_m`` moves the seafloor under the row: refuse what is fixed in place,
+    and a generated grid the moved row would leave."""
+    spread, floor = sc.deployment.targets.origin_spread_m, sc.ocean.seafloor
+    fixed = [what for what, on in (("ocean.seafloor.obstacles", bool(floor.obstacles)),
+                                   ("a netcdf seafloor", floor.kind == "netcdf"),
+                                   ("a 'field' current", "field" in sc.ocean.current.kinds)) if on]  # fmt: skip
+    if fixed:
+        raise ValueError(f"deployment.targets.origin_spread_m moves the row over the seafloor, but {fixed[0]} "
+                         "is fixed in place: list the targets across the site instead (targets.points_m, "
+                         "lat_lon_deg or file)")  # fmt: skip
+    if floor.kind in ("plane", "fractal"):
+        from fleet.physics.ship import target_layout
+
+        pts = target_layout(sc, sc.vehicles_per_trial // sc.deployment.per_target)
+        reach = float(abs(pts).max()) + spread + 0.05 * sc.ocean.depth_m  # and the descent's drift, 5 % of D
+        if reach > floor.extent_m:
+            raise ValueError(f"deployment.targets.origin_spread_m {spread:g} m moves the row up to {reach:.0f} m "
+                             f"from the origin (with 5 % of the depth for drift), past the seafloor grid's "
+                             f"half-width ocean.seafloor.extent_m {floor.extent_m:g} m: raise extent_m or lower "
+                             "the spread")  # fmt: skip
+
+
 class Scenario(_Strict):
     """A complete, validated scenario. Derived values are properties."""
 
@@ -122,6 +145,8 @@ class Scenario(_Strict):
         if self.vehicles_per_trial % d.per_target:
             raise ValueError(f"deployment.per_target {d.per_target} does not divide the "
                              f"{self.vehicles_per_trial} vehicles per trial")  # fmt: skip
+        if d.targets.origin_spread_m > 0:
+            _check_spread(self)
         if d.release == "adaptive":
             laws = {g.control.law for g in self.fleet.values()} & {Law.pursuit.name, Law.kalman.name, Law.external.name}
             if laws:

@@ -65,6 +65,16 @@ class TargetsConfig(_Strict):
     columns: int | None = Field(None, ge=1, description="Grid: targets per row (default: square-ish).")
     heading_deg: float = Field(90.0, description="Direction of the line / rows (degrees from north, 90 = east).")
     origin_m: Point2 = Field((0.0, 0.0), description="First target (m).")
+    origin_spread_m: NonNegFloat = Field(
+        0.0, description="Targets across the site: each trial places the row (targets, release points and the "
+        "ship's track together) at an offset drawn uniformly within +/- this (m, east and north) over the "
+        "seafloor, so landing figures such as P(upright) are the vehicle's on that kind of floor, not on the "
+        "spots under one fixed row (0: the row where it is in every trial). Done as the seafloor translated "
+        "under the row: positions stay in the row's frame; the landings table gives each trial's offset "
+        "(row_offset_x_m, row_offset_y_m) and the slope under each target (target_slope_deg). A sea that is "
+        "the same everywhere (uniform, profile, white and OU currents; the sound-speed profile) is unchanged; "
+        "not with obstacles, a NetCDF bathymetry or a current field, which are fixed in place.",
+    )
     points_m: list[Point2] | None = Field(
         None, description="The targets one by one (x east, y north, m), in drop order, instead of a layout: one "
         "per target slot (vehicles / per_target).",
