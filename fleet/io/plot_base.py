@@ -29,6 +29,8 @@ MAX_LABELLED_CONTOURS = 40
 LANDED_WITHIN_M = 5.0
 #: the zoom on the seafloor fills the ground under each landing when it shows at most this many (else lines only)
 MAX_FILLED_FLOORS = 12
+#: a legend entry per vehicle up to this many vehicles; more get a colour bar of the vehicle's number
+MAX_LEGEND_VEHICLES = 20
 
 
 def _plt():
@@ -40,11 +42,59 @@ def _plt():
     return plt
 
 
+def vehicle_colours(plt, keys) -> dict:
+    """One colour per key, no two alike: tab10 up to 10, tab20 up to 20, else spread over turbo (blue to red,
+    read with :func:`vehicle_colourbar`)."""
+    keys = list(keys)
+    if len(keys) <= 10:
+        cmap = plt.get_cmap("tab10")
+        return {k: cmap(i) for i, k in enumerate(keys)}
+    if len(keys) <= MAX_LEGEND_VEHICLES:
+        cmap = plt.get_cmap("tab20")
+        return {k: cmap(i) for i, k in enumerate(keys)}
+    cmap = plt.get_cmap("turbo")
+    return {k: cmap(i / max(1, len(keys) - 1)) for i, k in enumerate(keys)}
+
+
+def vehicle_colourbar(fig, axes, colours: dict, what: str = "vehicle"):
+    """A colour bar of :func:`vehicle_colours` beside ``axes`` (a band per key, ticked with the keys' numbers):
+    the legend of more vehicles than a legend holds."""
+    import matplotlib as mpl
+
+    keys = list(colours)
+    cmap = mpl.colors.ListedColormap([colours[k] for k in keys])
+    norm = mpl.colors.BoundaryNorm(np.arange(len(keys) + 1) - 0.5, len(keys))
+    bar = fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes, location="right", shrink=0.8,
+                       aspect=40, pad=0.01)  # fmt: skip
+    step = max(1, int(np.ceil(len(keys) / 16)))
+    bar.set_ticks(
+        np.arange(0, len(keys), step), labels=[str(keys[i]) for i in range(0, len(keys), step)]
+    )
+    bar.set_label(what)
+    return bar
+
+
+def figure_legend(fig, handles, labels, ncol: int, **kw):
+    """A legend below the figure's panels (outside every data area), in at most ``ncol`` columns: fewer when
+    that many would be wider than the figure (and cut off at its edges)."""
+    kw = {"loc": "outside lower center", "fontsize": 8, "frameon": False} | kw
+    ncol = max(1, min(ncol, len(labels)))
+    renderer = fig.canvas.get_renderer()
+    while True:
+        legend = fig.legend(handles, labels, ncol=ncol, **kw)
+        if ncol == 1 or legend.get_window_extent(renderer).width <= 0.98 * fig.bbox.width:
+            return legend
+        legend.remove()
+        ncol -= 1
+
+
 @dataclass(frozen=True)
 class Obstacle:
     """An obstacle as it stands in the run: its footprint seen from above and its vertical extent."""
 
-    footprint_m: np.ndarray  # (k, 2) convex hull of the mesh's vertices in x, y (local frame), anticlockwise
+    footprint_m: (
+        np.ndarray
+    )  # (k, 2) convex hull of the mesh's vertices in x, y (local frame), anticlockwise
     base_depth_m: float  # depth of the mesh's lowest point
     top_depth_m: float  # depth of its highest point
 
@@ -76,7 +126,9 @@ class Seabed:
         if scenario.ocean.seafloor.obstacles:
             m = build_meshes(scenario)
             for k, row in zip(m.obstacle, m.obstacles, strict=True):
-                v = np.asarray(m.meshes[k].vertices, dtype=float) + row[4:7]  # the mesh where it stands, z up
+                v = (
+                    np.asarray(m.meshes[k].vertices, dtype=float) + row[4:7]
+                )  # the mesh where it stands, z up
                 xy = v[:, :2]
                 hull = xy[ConvexHull(xy).vertices]
                 obstacles.append(Obstacle(hull, float(-v[:, 2].min()), float(-v[:, 2].max())))
@@ -94,7 +146,9 @@ class Seabed:
         return np.full(x.shape, self.depth_m) if self.floor is None else self.floor.depth_at(x, y)
 
 
-def load_seabed(run_dir: str | Path, scenario: Scenario | str | Path | None = None) -> Seabed | None:
+def load_seabed(
+    run_dir: str | Path, scenario: Scenario | str | Path | None = None
+) -> Seabed | None:
     """The seabed of a run: of ``scenario`` (the Scenario, or its file), else of the copy the run directory
     holds (:data:`SCENARIO_FILES`); None when there is neither, or (with a warning) when the copy cannot be read."""
     from fleet.scenario import InputError, Scenario, load_scenario
@@ -119,6 +173,19 @@ def load_seabed(run_dir: str | Path, scenario: Scenario | str | Path | None = No
 def _titled(text: str, name: str) -> str:
     """A figure title that names the scenario."""
     return f"{name}: {text}" if name else text
+
+
+def suptitle(fig, text: str, **kw):
+    """The figure's title, wrapped onto more lines where one would be wider than the figure."""
+    import textwrap
+
+    renderer = fig.canvas.get_renderer()
+    title = fig.suptitle(text, **kw)
+    width = len(text)
+    while title.get_window_extent(renderer).width > 0.98 * fig.bbox.width and width > 20:
+        width = int(width * 0.85)
+        title.set_text(textwrap.fill(text, width))
+    return title
 
 
 def save_figures(plt, figures, out: Path, prefix: str, key: str) -> dict[str, Path]:

@@ -16,14 +16,21 @@ from fleet.io.plot_base import (
     FLOOR_CMAP,
     GROUND,
     MAX_LABELLED_CONTOURS,
+    MAX_LEGEND_VEHICLES,
     Seabed,
     _plt,
     _save,
     _titled,
+    figure_legend,
+    suptitle,
+    vehicle_colourbar,
+    vehicle_colours,
 )
 
 
-def landing_scatter(landings, tolerance_m: float, path: Path, name: str = "", seabed: Seabed | None = None) -> Path:
+def landing_scatter(
+    landings, tolerance_m: float, path: Path, name: str = "", seabed: Seabed | None = None
+) -> Path:
     """Write :func:`landing_figure` to ``path``."""
     return _save(landing_figure(landings, tolerance_m, name, seabed), path)
 
@@ -32,6 +39,8 @@ def landing_figure(landings, tolerance_m: float, name: str = "", seabed: Seabed 
     """Left: landings against the targets (the array), over the seafloor's depth contours and the obstacles'
     footprints when ``seabed`` is given; right: every landing's error from its own target, where the tolerance
     circle is drawn to scale whatever the array's extent."""
+    from matplotlib.ticker import MaxNLocator
+
     plt = _plt()
     landed = landings[landings["landed"]]
     targets = landings[["target_x_m", "target_y_m"]].drop_duplicates().to_numpy()
@@ -44,13 +53,41 @@ def landing_figure(landings, tolerance_m: float, name: str = "", seabed: Seabed 
     fig, (ax, rel) = plt.subplots(1, 2, figsize=(plan_w + side + 3.2, max(plan_h, side) + 2.1),
                                   width_ratios=(plan_w + 1.2, side + 0.4), layout="constrained")  # fmt: skip
     fig.get_layout_engine().set(h_pad=0.1)  # room between the figure's title and the panels'
-    fig.suptitle(_titled("where the vehicles landed", name))
+    suptitle(fig, _titled("where the vehicles landed", name))
     if seabed is not None:
         _floor_contours(fig, ax, seabed, lo, hi)
         _obstacle_footprints(ax, seabed, lo, hi)
-    ax.scatter(targets[:, 0], targets[:, 1], marker="+", s=120, color="k", lw=1.0, zorder=3, label="targets")
-    ax.scatter(landed["x_m"], landed["y_m"], s=7, alpha=0.6, color="tab:blue", zorder=5,
-               label=f"landings ({len(landed)})")  # fmt: skip
+    ax.scatter(
+        targets[:, 0],
+        targets[:, 1],
+        marker="+",
+        s=120,
+        color="k",
+        lw=1.0,
+        zorder=3,
+        label="targets",
+    )
+    trials = landings["trial"].nunique() if "trial" in landings else 1
+    vehicles = sorted(landings["vehicle"].unique()) if "vehicle" in landings else []
+    colour = vehicle_colours(plt, vehicles) if len(vehicles) > 1 else {}
+    many = len(colour) > MAX_LEGEND_VEHICLES
+    # a colour per vehicle (the same in both panels), every trial's landings pooled
+    point = np.array([colour[v] for v in landed["vehicle"]]) if colour else "tab:blue"
+    pooled = f"landings ({len(landed)}, {trials} trials pooled" + (
+        "; colour: vehicle)" if colour else ")"
+    )
+    ax.scatter(
+        landed["x_m"],
+        landed["y_m"],
+        s=9,
+        alpha=0.75,
+        c=point,
+        zorder=5,
+        label=None if colour else pooled,
+    )
+    if colour and not many:
+        for v, c in colour.items():
+            ax.scatter([], [], s=12, color=c, label=f"vehicle {v}")
     th = np.linspace(0, 2 * math.pi, 200)
     for i, (tx, ty) in enumerate(targets):
         ax.plot(tx + tolerance_m * np.cos(th), ty + tolerance_m * np.sin(th), "g-", lw=1, zorder=4,
@@ -72,24 +109,41 @@ def landing_figure(landings, tolerance_m: float, name: str = "", seabed: Seabed 
         from fleet.io.gis import geographic_axes
 
         geographic_axes(ax, seabed.frame)
+    if (
+        colour
+    ):  # what the vehicles' colours stand for, in the legend's title (or the colour bar's label)
+        pooled = pooled.replace("; colour: vehicle)", ")")
     handles, labels = ax.get_legend_handles_labels()
-    order = sorted(range(len(labels)), key=lambda i: labels[i].startswith("obstacles"))  # obstacles last
-    fig.legend([handles[i] for i in order], [labels[i] for i in order], loc="outside lower center", ncol=4, fontsize=8,
-               frameon=False)  # fmt: skip
-    rel.plot(tolerance_m * np.cos(th), tolerance_m * np.sin(th), "g-", lw=1.5, label=f"tolerance {tolerance_m:g} m")
-    rel.scatter([0.0], [0.0], marker="+", s=120, color="k", lw=1.0, zorder=3, label="target")
-    rel.scatter(landed["error_x_m"], landed["error_y_m"], s=6, alpha=0.4, color="tab:blue", zorder=5)
+    order = sorted(
+        range(len(labels)), key=lambda i: labels[i].startswith(("obstacles", "vehicle "))
+    )  # those last
+    # below the panels, outside every data area (it also names the right panel's circle and cross)
+    figure_legend(fig, [handles[i] for i in order], [labels[i] for i in order], ncol=len(labels),
+                  title=pooled if colour else None, title_fontsize=8)  # fmt: skip
+    rel.plot(tolerance_m * np.cos(th), tolerance_m * np.sin(th), "g-", lw=1.5)
+    rel.scatter([0.0], [0.0], marker="+", s=120, color="k", lw=1.0, zorder=3)
+    rel.scatter(landed["error_x_m"], landed["error_y_m"], s=8, alpha=0.6, c=point, zorder=5)
     # every landing inside the frame, the farthest included
-    far = float(np.nanmax(np.abs(landed[["error_x_m", "error_y_m"]].to_numpy()))) if len(landed) else 0.0
+    far = (
+        float(np.nanmax(np.abs(landed[["error_x_m", "error_y_m"]].to_numpy())))
+        if len(landed)
+        else 0.0
+    )
     reach = max(1.2 * tolerance_m, 1.08 * far)
     rel.set_xlim(-reach, reach)
     rel.set_ylim(-reach, reach)
     rel.set_aspect("equal")
+    for axis in (
+        rel.xaxis,
+        rel.yaxis,
+    ):  # few round ticks: the labels of a narrow square panel do not overlap
+        axis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 5, 10]))
     rel.set_xlabel("landing error east, from the vehicle's own target (m)")
     rel.set_ylabel("landing error north (m)")
     rel.set_title(f"Error from each vehicle's own target:\n{inside:.1%} within {tolerance_m:g} m")
     rel.grid(alpha=0.3)
-    rel.legend(loc="lower right", fontsize=8)
+    if many:
+        vehicle_colourbar(fig, rel, colour)
     return fig
 
 
@@ -116,9 +170,13 @@ def _floor_contours(fig, ax, seabed: Seabed, lo, hi, cells: int = 240):
     depth = seabed.depth_at(gx, gy)
     if float(np.ptp(depth)) < 0.01:
         return None
-    levels = MaxNLocator(nbins=10, steps=[1, 2, 2.5, 5, 10]).tick_values(float(depth.min()), float(depth.max()))
+    levels = MaxNLocator(nbins=10, steps=[1, 2, 2.5, 5, 10]).tick_values(
+        float(depth.min()), float(depth.max())
+    )
     filled = ax.contourf(gx, gy, depth, levels=levels, cmap=FLOOR_CMAP, alpha=0.6, zorder=0)
-    lines = ax.contour(gx, gy, depth, levels=levels, colors=GROUND, linewidths=0.5, alpha=0.7, zorder=1)
+    lines = ax.contour(
+        gx, gy, depth, levels=levels, colors=GROUND, linewidths=0.5, alpha=0.7, zorder=1
+    )
     pieces = sum(int(np.sum(p.codes == 1)) if p.codes is not None else 1 for p in lines.get_paths())
     if pieces <= MAX_LABELLED_CONTOURS:
         ax.clabel(lines, fmt=lambda v: f"{v:g} m", fontsize=7, inline=True)
@@ -140,14 +198,16 @@ def _obstacle_footprints(ax, seabed: Seabed, lo, hi) -> list:
         if (f.max(axis=0) < lo).any() or (f.min(axis=0) > hi).any():
             continue
         first = not drawn
-        label = (f"obstacles ({len(seabed.obstacles)}): footprint" if first else None)
+        label = f"obstacles ({len(seabed.obstacles)}): footprint" if first else None
         drawn.append(ax.add_patch(Polygon(f, closed=True, facecolor="0.35", edgecolor="k", lw=1.2, alpha=0.9,
                                           zorder=2, label=label)))  # fmt: skip
         if float(np.max(np.ptp(f, axis=0))) < 0.01 * size:
             c = ob.centre_m
             ax.plot(c[0], c[1], "s", ms=8, mfc="none", mec="k", mew=1.2, zorder=2)
     if drawn and len(drawn) < len(seabed.obstacles):
-        drawn[0].set_label(f"obstacles ({len(drawn)} of {len(seabed.obstacles)} in view): footprint")
+        drawn[0].set_label(
+            f"obstacles ({len(drawn)} of {len(seabed.obstacles)} in view): footprint"
+        )
     return drawn
 
 
@@ -183,7 +243,9 @@ def histogram_figure(landings, name: str = ""):
     plt = _plt()
     landed = landings[landings["landed"]]
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    for ax, col, axis in zip(axes, ("error_x_m", "error_y_m"), ("east (x)", "north (y)"), strict=True):
+    for ax, col, axis in zip(
+        axes, ("error_x_m", "error_y_m"), ("east (x)", "north (y)"), strict=True
+    ):
         e = landed[col].to_numpy(dtype=float)
         ax.grid(alpha=0.3)
         if not len(e):
@@ -197,23 +259,38 @@ def histogram_figure(landings, name: str = ""):
         unit, scale = _unit(max(span, sd)) if span > 0 else (_unit(abs(mu)) if mu else UNITS[0])
         shift = mu if relative else 0.0
         x = (e - shift) / scale
-        label = f"landing error, {axis}" + (f", minus its mean {mu:.6g} m ({unit})" if relative else f" ({unit})")
+        label = f"landing error, {axis}" + (
+            f", minus its mean {mu:.6g} m ({unit})" if relative else f" ({unit})"
+        )
         if span == 0.0:
-            ax.bar([x[0]], [len(e)], width=1.0, alpha=0.6, label=f"all {len(e)} landings at {mu:.6g} m")
+            ax.bar(
+                [x[0]], [len(e)], width=1.0, alpha=0.6, label=f"all {len(e)} landings at {mu:.6g} m"
+            )
             ax.set_xlim(x[0] - 2.0, x[0] + 2.0)
         else:
-            counts, edges, _ = ax.hist(x, bins=min(60, max(10, len(e) // 20)), alpha=0.6, label=f"{len(e)} landings")
+            counts, edges, _ = ax.hist(
+                x, bins=min(60, max(10, len(e) // 20)), alpha=0.6, label=f"{len(e)} landings"
+            )
             width = float(edges[1] - edges[0])
             if sd > 0:
                 grid = np.linspace(x.min(), x.max(), 300)
                 m, s = (mu - shift) / scale, sd / scale
-                expected = len(e) * width * np.exp(-0.5 * ((grid - m) / s) ** 2) / (s * math.sqrt(2 * math.pi))
-                ax.plot(grid, expected, "r-", label=f"normal fit: mean {mu:.3g} m, sigma {sd:.3g} m")
+                expected = (
+                    len(e)
+                    * width
+                    * np.exp(-0.5 * ((grid - m) / s) ** 2)
+                    / (s * math.sqrt(2 * math.pi))
+                )
+                ax.plot(
+                    grid, expected, "r-", label=f"normal fit: mean {mu:.3g} m, sigma {sd:.3g} m"
+                )
         ax.xaxis.set_major_locator(MaxNLocator(nbins=6))
         ax.ticklabel_format(axis="x", useOffset=False, style="plain")
         ax.set_xlabel(label)
         ax.set_ylabel("landings per bin")
-        ax.legend(fontsize=8, loc="upper right")
-        ax.set_ylim(top=ax.get_ylim()[1] * 1.25)  # room for the legend above the bars
-    fig.suptitle(_titled("landing error per axis", name))
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # counts: whole numbers
+        ax.legend(
+            fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), frameon=False
+        )  # above the bars
+    suptitle(fig, _titled("landing error per axis", name))
     return fig

@@ -15,31 +15,23 @@ from fleet.io.plot_base import (
     GROUND,
     LANDED_WITHIN_M,
     MAX_FILLED_FLOORS,
+    MAX_LEGEND_VEHICLES,
     MAX_TRAJECTORY_TRIALS,
     SAND,
     Seabed,
     _plt,
     _save,
     _titled,
+    figure_legend,
+    suptitle,
+    vehicle_colourbar,
+    vehicle_colours,
 )
 
 
 def trajectories_plot(traj, path: Path, name: str = "", seabed: Seabed | None = None) -> Path:
     """Write :func:`trajectories_figure` to ``path``."""
     return _save(trajectories_figure(traj, name, seabed), path)
-
-
-def _vehicle_colours(plt, keys) -> dict:
-    """One colour per key: tab10 up to 10, tab20 up to 20, else spread over turbo."""
-    keys = list(keys)
-    if len(keys) <= 10:
-        cmap = plt.get_cmap("tab10")
-        return {k: cmap(i) for i, k in enumerate(keys)}
-    if len(keys) <= 20:
-        cmap = plt.get_cmap("tab20")
-        return {k: cmap(i) for i, k in enumerate(keys)}
-    cmap = plt.get_cmap("turbo")
-    return {k: cmap(i / max(1, len(keys) - 1)) for i, k in enumerate(keys)}
 
 
 def trajectories_figure(traj, name: str = "", seabed: Seabed | None = None):
@@ -57,12 +49,14 @@ def trajectories_figure(traj, name: str = "", seabed: Seabed | None = None):
     plt = _plt()
     trials = sorted(traj["trial"].unique())[:MAX_TRAJECTORY_TRIALS]
     shown = traj[traj["trial"].isin(trials)]
-    ends = shown.groupby(["trial", "vehicle"], sort=True).tail(1)  # the touchdown (or the last snapshot)
+    ends = shown.groupby(["trial", "vehicle"], sort=True).tail(
+        1
+    )  # the touchdown (or the last snapshot)
     near = _near_floor(shown, ends, seabed) if seabed is not None else None
     vehicles = sorted(shown["vehicle"].unique())
     single = len(vehicles) == 1
     if single:  # one column pair (east, north); colour: trial
-        colour = _vehicle_colours(plt, trials)
+        colour = vehicle_colours(plt, trials)
         key, legend = "trial", (lambda k: f"trial {k}")
         fig, grid = plt.subplots(2 if near else 1, 2, figsize=(10, 9.5 if near else 6), sharex="col", sharey="row",
                                  constrained_layout=True, squeeze=False,
@@ -70,13 +64,15 @@ def trajectories_figure(traj, name: str = "", seabed: Seabed | None = None):
         columns = [(trials, grid[0], grid[1] if near else None)]
         main = list(grid[0])
     else:  # a column per trial, east above north; colour: vehicle
-        colour = _vehicle_colours(plt, vehicles)
+        colour = vehicle_colours(plt, vehicles)
         key, legend = "vehicle", (lambda k: f"vehicle {k}")
         rows = 4 if near else 2
         fig, grid = plt.subplots(rows, len(trials), figsize=(max(7.0, 1.2 + 2.7 * len(trials)), 7.0 + 4.6 * bool(near)),
                                  squeeze=False, constrained_layout=True,
                                  height_ratios=(2.0, 2.0, 1.0, 1.0) if near else None)  # fmt: skip
-        for r in range(rows):  # east panels share x, north panels too; the descent's share depth, the zoom's too
+        for r in range(
+            rows
+        ):  # east panels share x, north panels too; the descent's share depth, the zoom's too
             for j in range(len(trials)):
                 ax = grid[r, j]
                 if (r, j) != (r % 2, 0):
@@ -103,7 +99,7 @@ def trajectories_figure(traj, name: str = "", seabed: Seabed | None = None):
             axes[0].set_xlabel("offset east of the target (m)", fontsize=9)
     if seabed is not None:
         _floor_band(main, shown, ends, seabed, near)
-    for ax in (main[:1] if single else [grid[0, 0], grid[1, 0]]):
+    for ax in main[:1] if single else [grid[0, 0], grid[1, 0]]:
         ax.set_ylabel("depth (m)")
     main[0].invert_yaxis()
     if near is not None:
@@ -111,16 +107,23 @@ def trajectories_figure(traj, name: str = "", seabed: Seabed | None = None):
             mask = ends["trial"].isin(col_trials).to_numpy()
             part = replace(near, floors=[f for f, m in zip(near.floors, mask, strict=True) if m])
             _draw_near_floor(zoom, ends[mask], lambda e: colour[e[key]], part, titled=j == 0)
-    entries = {legend(k): plt.Line2D([], [], color=c, lw=1.5) for k, c in colour.items()} if len(colour) <= 20 else {}
-    for ax in (*main, *[a for _, _, z in columns if z is not None for a in z]):  # the ground's entries, once
+    many = len(colour) > MAX_LEGEND_VEHICLES
+    entries = (
+        {} if many else {legend(k): plt.Line2D([], [], color=c, lw=1.5) for k, c in colour.items()}
+    )
+    for ax in (
+        *main,
+        *[a for _, _, z in columns if z is not None for a in z],
+    ):  # the ground's entries, once
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             entries.setdefault(lab, h)
     if entries:
-        fig.legend(list(entries.values()), list(entries), loc="outside lower center", fontsize=8, frameon=False,
-                   ncol=min(len(entries), 6))  # fmt: skip
-    what = "colour: trial" if single else ("colour: vehicle" if len(colour) <= 20 else
+        figure_legend(fig, list(entries.values()), list(entries), ncol=6)
+    if many:  # the colour bar tells the vehicles (or trials) apart where a legend would be too long
+        vehicle_colourbar(fig, grid, colour, key)
+    what = "colour: trial" if single else ("colour: vehicle" if not many else
                                            f"colour: vehicle 0 to {vehicles[-1]}, blue to red")  # fmt: skip
-    fig.suptitle(_titled(f"trajectories, horizontal offset against depth ({what})", name))
+    suptitle(fig, _titled(f"trajectories, horizontal offset against depth ({what})", name))
     return fig
 
 
@@ -131,7 +134,9 @@ class _Near:
     top_m: float
     bottom_m: float
     half_width_m: tuple[float, float]  # of the floor drawn under each landing, per panel (x, y)
-    floors: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]  # per end: (s_x, depth_x, s_y, depth_y)
+    floors: list[
+        tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    ]  # per end: (s_x, depth_x, s_y, depth_y)
     #: per obstacle: (x range or None, y range or None: its offsets from the nearest target where in view, top,
     #: base, the floor under it as a floor under a landing)
     boxes: list[tuple[tuple[float, float] | None, tuple[float, float] | None, float, float, tuple]]
@@ -142,12 +147,18 @@ def _near_floor(shown, ends, seabed: Seabed) -> _Near | None:
     span = max(float(np.ptp(shown[c])) if len(shown) else 0.0 for c in ("offset_x_m", "offset_y_m"))
     # the floor under each landing: wide enough to show its slope, narrow enough that a few do not overlap
     half = (max(2.0, min(0.05 * span, 0.6 * span / max(len(ends), 1))),) * 2
-    lo = [float(shown[c].min()) - h for c, h in zip(("offset_x_m", "offset_y_m"), half, strict=True)]
-    hi = [float(shown[c].max()) + h for c, h in zip(("offset_x_m", "offset_y_m"), half, strict=True)]
+    lo = [
+        float(shown[c].min()) - h for c, h in zip(("offset_x_m", "offset_y_m"), half, strict=True)
+    ]
+    hi = [
+        float(shown[c].max()) + h for c, h in zip(("offset_x_m", "offset_y_m"), half, strict=True)
+    ]
     target = np.column_stack([ends["x_m"] - ends["offset_x_m"], ends["y_m"] - ends["offset_y_m"]])
     floors = []
-    for (x, y, ox, oy, d) in ends[["x_m", "y_m", "offset_x_m", "offset_y_m", "depth_m"]].to_numpy():
-        if d < float(seabed.depth_at(x, y)) - LANDED_WITHIN_M:  # still in the water at the end (not landed)
+    for x, y, ox, oy, d in ends[["x_m", "y_m", "offset_x_m", "offset_y_m", "depth_m"]].to_numpy():
+        if (
+            d < float(seabed.depth_at(x, y)) - LANDED_WITHIN_M
+        ):  # still in the water at the end (not landed)
             floors.append(None)
             continue
         sx = np.linspace(ox - half[0], ox + half[0], 41)
@@ -187,7 +198,9 @@ def _floor_band(axes, shown, ends, seabed: Seabed, near: _Near | None) -> None:
         deep = max(float(max(f[1].max(), f[3].max())) for f in on_floor)
     else:
         shallow = deep = seabed.depth_m
-    bottom = max(deep, float(shown["depth_m"].max())) + 0.03 * max(float(np.ptp(shown["depth_m"])), 1.0)
+    bottom = max(deep, float(shown["depth_m"].max())) + 0.03 * max(
+        float(np.ptp(shown["depth_m"])), 1.0
+    )
     if seabed.flat:
         text = f"seafloor, flat at {seabed.depth_m:g} m"
     elif on_floor:
@@ -216,20 +229,30 @@ def _draw_near_floor(row, ends, colour, near: _Near, titled: bool = True) -> Non
                     label=f"seafloor under each landing (\u00b1{near.half_width_m[k]:.0f} m)" if first and k == 0 else
                     None)  # fmt: skip
             first = False
-            ax.plot(e["offset_x_m" if k == 0 else "offset_y_m"], e["depth_m"], "o", ms=3, color=colour(e), zorder=3)
+            ax.plot(
+                e["offset_x_m" if k == 0 else "offset_y_m"],
+                e["depth_m"],
+                "o",
+                ms=3,
+                color=colour(e),
+                zorder=3,
+            )
         labelled = False
         for xr, yr, top, base, under in near.boxes:
             r = xr if k == 0 else yr
             if r is None:
                 continue
-            ax.fill_between(under[2 * k], under[2 * k + 1], near.bottom_m, color=SAND, lw=0, zorder=0)
+            ax.fill_between(
+                under[2 * k], under[2 * k + 1], near.bottom_m, color=SAND, lw=0, zorder=0
+            )
             ax.plot(under[2 * k], under[2 * k + 1], color=GROUND, lw=1.5, zorder=1)
             ax.add_patch(Rectangle((r[0], top), r[1] - r[0], base - top, facecolor="0.55", edgecolor="k", hatch="//",
                                    lw=1.0, zorder=2, label=None if labelled else
                                    "obstacles (offset from the nearest target)"))  # fmt: skip
             labelled = True
         if titled:
-            ax.set_title("near the seafloor, seen from the " + ("south\n(the floor in the east-west" if k == 0 else
-                         "east\n(the floor in the north-south") + " plane through each landing)", fontsize=9)  # fmt: skip
+            # short lines: a narrow panel's title stays inside the figure
+            ax.set_title("near the seafloor, from the " + ("south:\nthe floor east-west" if k == 0 else
+                         "east:\nthe floor north-south") + " through\neach landing", fontsize=8)  # fmt: skip
     row[0].set_ylim(near.bottom_m, near.top_m)
     row[0].set_ylabel("depth (m)")

@@ -45,7 +45,11 @@ from fleet.io.plot_base import (  # noqa: F401
     _plt,
     _save,
     _titled,
+    figure_legend,
     load_seabed,
+    suptitle,
+    vehicle_colourbar,
+    vehicle_colours,
 )
 from fleet.io.plot_landings import (  # noqa: F401
     RELATIVE_BELOW,
@@ -75,7 +79,9 @@ def plots_available(run_dir: str | Path) -> list[tuple[str, bool, str]]:
     """
     run_dir = Path(run_dir)
     if not (run_dir / "landings.parquet").exists():
-        raise FileNotFoundError(f"{run_dir / 'landings.parquet'}: not a run directory (no landings.parquet)")
+        raise FileNotFoundError(
+            f"{run_dir / 'landings.parquet'}: not a run directory (no landings.parquet)"
+        )
     out = []
     for name, source in PLOT_SOURCES.items():
         ok = (run_dir / source).exists()
@@ -116,11 +122,17 @@ def plot_run(run_dir: str | Path, tolerance_m: float | None = None,
     ]
     traj_path = run_dir / "log_trajectories.parquet"
     if traj_path.exists():
-        written.append(trajectories_plot(pd.read_parquet(traj_path), out / "trajectories.png", name, seabed))
+        written.append(
+            trajectories_plot(pd.read_parquet(traj_path), out / "trajectories.png", name, seabed)
+        )
     ev_path = run_dir / "log_events.parquet"
     if ev_path.exists():
-        written.append(channel_timeline(pd.read_parquet(ev_path), out / "channel_timeline.png", name=name))
+        written.append(
+            channel_timeline(pd.read_parquet(ev_path), out / "channel_timeline.png", name=name)
+        )
     return written
+
+
 def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s: float = 60.0,
                      name: str = "") -> Path:  # fmt: skip
     """Channel use per vehicle: each fix drawn as the round trip that ended in it.
@@ -154,12 +166,22 @@ def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s
         for kind, (marker, color, label) in styles.items():
             sub = ev[(ev["kind"] == kind) & (ev["time_s"] >= lo) & (ev["time_s"] <= hi)]
             if len(sub):
-                ax.scatter(sub["time_s"], sub["vehicle"], marker=marker, color=color, s=40, label=label, zorder=3)
-        ax.set_xlim(lo, hi + 0.01 * (hi - lo))
+                ax.scatter(
+                    sub["time_s"],
+                    sub["vehicle"],
+                    marker=marker,
+                    color=color,
+                    s=40,
+                    label=label,
+                    zorder=3,
+                )
+        ax.set_xlim(
+            lo - 0.01 * (hi - lo), hi + 0.03 * (hi - lo)
+        )  # a landing's marker at the end drawn whole
         ax.set_yticks(vehicles)
         ax.set_ylabel("vehicle")
         ax.grid(alpha=0.3, axis="x")
-    fig.suptitle(_titled(f"acoustic channel, trial {trial}: who used it when", name))
+    suptitle(fig, _titled(f"acoustic channel, trial {trial}: who used it when", name))
     axes[0].set_title("the whole descent", fontsize=9)
     if len(axes) > 1:
         axes[1].set_title(f"the {zoom_s:g} s before the first landing", fontsize=9)
@@ -170,7 +192,7 @@ def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s
             if lab not in labels:
                 handles.append(h)
                 labels.append(lab)
-    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8, frameon=False)
+    figure_legend(fig, handles, labels, ncol=4)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
