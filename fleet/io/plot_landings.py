@@ -108,6 +108,10 @@ def landing_figure(landings, tolerance_m: float, name: str = "", seabed: Seabed 
     if seabed is not None and seabed.frame is not None:
         from fleet.io.gis import geographic_axes
 
+        # two-line labels (metres over degrees): as many as the panel's height holds apart, about 0.45 in each
+        ax.yaxis.set_major_locator(
+            MaxNLocator(nbins=max(2, int(plan_h / 0.45)), steps=[1, 2, 2.5, 5, 10])
+        )
         geographic_axes(ax, seabed.frame)
     if (
         colour
