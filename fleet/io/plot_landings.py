@@ -113,9 +113,7 @@ def landing_figure(landings, tolerance_m: float, name: str = "", seabed: Seabed 
             MaxNLocator(nbins=max(2, int(plan_h / 0.45)), steps=[1, 2, 2.5, 5, 10])
         )
         geographic_axes(ax, seabed.frame)
-    if (
-        colour
-    ):  # what the vehicles' colours stand for, in the legend's title (or the colour bar's label)
+    if colour:  # what the vehicles' colours stand for, in the legend's title (or the colour bar's label)
         pooled = pooled.replace("; colour: vehicle)", ")")
     handles, labels = ax.get_legend_handles_labels()
     order = sorted(
@@ -137,10 +135,7 @@ def landing_figure(landings, tolerance_m: float, name: str = "", seabed: Seabed 
     rel.set_xlim(-reach, reach)
     rel.set_ylim(-reach, reach)
     rel.set_aspect("equal")
-    for axis in (
-        rel.xaxis,
-        rel.yaxis,
-    ):  # few round ticks: the labels of a narrow square panel do not overlap
+    for axis in (rel.xaxis, rel.yaxis):  # few round ticks: the labels of a narrow square panel do not overlap
         axis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 5, 10]))
     rel.set_xlabel("landing error east, from the vehicle's own target (m)")
     rel.set_ylabel("landing error north (m)")

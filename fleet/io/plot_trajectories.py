@@ -70,9 +70,8 @@ def trajectories_figure(traj, name: str = "", seabed: Seabed | None = None):
         fig, grid = plt.subplots(rows, len(trials), figsize=(max(7.0, 1.2 + 2.7 * len(trials)), 7.0 + 4.6 * bool(near)),
                                  squeeze=False, constrained_layout=True,
                                  height_ratios=(2.0, 2.0, 1.0, 1.0) if near else None)  # fmt: skip
-        for r in range(
-            rows
-        ):  # east panels share x, north panels too; the descent's share depth, the zoom's too
+        # east panels share x, north panels too; the descent's share depth, the zoom's too
+        for r in range(rows):
             for j in range(len(trials)):
                 ax = grid[r, j]
                 if (r, j) != (r % 2, 0):
@@ -111,10 +110,7 @@ def trajectories_figure(traj, name: str = "", seabed: Seabed | None = None):
     entries = (
         {} if many else {legend(k): plt.Line2D([], [], color=c, lw=1.5) for k, c in colour.items()}
     )
-    for ax in (
-        *main,
-        *[a for _, _, z in columns if z is not None for a in z],
-    ):  # the ground's entries, once
+    for ax in (*main, *[a for _, _, z in columns if z is not None for a in z]):  # the ground's entries, once
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             entries.setdefault(lab, h)
     if entries:
@@ -156,9 +152,7 @@ def _near_floor(shown, ends, seabed: Seabed) -> _Near | None:
     target = np.column_stack([ends["x_m"] - ends["offset_x_m"], ends["y_m"] - ends["offset_y_m"]])
     floors = []
     for x, y, ox, oy, d in ends[["x_m", "y_m", "offset_x_m", "offset_y_m", "depth_m"]].to_numpy():
-        if (
-            d < float(seabed.depth_at(x, y)) - LANDED_WITHIN_M
-        ):  # still in the water at the end (not landed)
+        if d < float(seabed.depth_at(x, y)) - LANDED_WITHIN_M:  # still in the water at the end (not landed)
             floors.append(None)
             continue
         sx = np.linspace(ox - half[0], ox + half[0], 41)
