@@ -513,7 +513,12 @@ def _concat(states: list[FleetState]) -> FleetState:
         if first is None:
             return None
         if isinstance(first, np.ndarray):
-            return np.concatenate(recs, axis=0)
+            if first.dtype.names is None:
+                return np.concatenate(recs, axis=0)
+            # records keep their padded, cache-line layout: numpy's concatenate packs a padded dtype (448 to
+            # 408 bytes for VEHICLE), which numba types as another record and compiles another kernel for
+            out = state_zeros((sum(len(r) for r in recs), *first.shape[1:]), first.dtype)
+            return np.concatenate(recs, axis=0, out=out)
         return type(first)(*(join([r[f] for r in recs]) for f in range(len(first))))
 
     kernel = join([s.kernel for s in states])

@@ -167,3 +167,18 @@ def test_no_module_over_600_lines():
     assert len(sizes) > 50 and "fleet/engine/budget.py" in sizes  # the walk found the package
     over = {name: n for name, n in sorted(sizes.items()) if n > MAX_MODULE_LINES}
     assert not over, f"modules over {MAX_MODULE_LINES} lines (split them by responsibility): {over}"
+
+
+def test_joined_episodes_keep_the_records_layout():
+    """Episodes with streams of their own are joined into one state; its records keep the padded dtype the
+    kernel was compiled for (numpy's concatenate packs it, 448 to 408 bytes, and numba compiled a second
+    kernel for the environments)."""
+    from fleet.engine.loop import initial_episodes
+    from fleet.engine.params import build_params
+    from fleet.engine.state import SHIP, VEHICLE
+
+    params = build_params(fleet.load_scenario(SCENARIOS / "fleet" / "row_of_8_staggered.yaml"))
+    state, _ = initial_episodes(params, [1, 2, 3])
+    assert state.kernel.vehicles.dtype == VEHICLE and state.kernel.vehicles.dtype.itemsize == VEHICLE.itemsize
+    assert state.kernel.ship.dtype == SHIP and state.kernel.vehicles.shape == (3, params.vehicles)
+    assert state.kernel.vehicles.ctypes.data % 64 == 0  # on a cache line, as every state the loop makes
