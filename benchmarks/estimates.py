@@ -19,6 +19,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -51,6 +52,8 @@ def run_case(python: str, args: list[str], env: dict, out: str) -> dict:
                          capture_output=True, text=True)  # fmt: skip
     m = TOTAL.search(dry.stdout)
     estimate = seconds(m) if m else float("nan")
+    load = os.getloadavg()[0]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     proc = subprocess.Popen([python, "-m", "fleet", *args, "--yes", "-o", out], env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True)  # fmt: skip
@@ -59,12 +62,15 @@ def run_case(python: str, args: list[str], env: dict, out: str) -> dict:
         lines.append((time.perf_counter() - start, line.rstrip()))
     rc = proc.wait()
     wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     progress = [(t, seconds(m)) for t, text in lines if (m := LEFT.search(text))]
     # lines with a few seconds left are noise
     ratios = [left / (wall - t) for t, left in progress if wall - t >= 3.0]
     notice = next((t for t, text in lines if "compiling kernels" in text), None)
     return {"estimate_s": estimate, "wall_s": wall, "ratio": estimate / wall, "rc": rc,
-            "first_line": (progress[0] if progress else None), "line_ratios": ratios, "notice_s": notice}  # fmt: skip
+            "first_line": (progress[0] if progress else None), "line_ratios": ratios, "notice_s": notice,
+            "cpu_s": cpu, "load": load, "lines": progress}  # fmt: skip
 
 
 def main() -> None:
@@ -75,7 +81,8 @@ def main() -> None:
     ap.add_argument("--json", help="write the results here")
     a = ap.parse_args()
     rows = {}
-    print(f"{'case':28s} {'estimate':>9s} {'wall':>8s} {'ratio':>6s}  progress lines (estimate / actual left)")
+    print(f"{'case':28s} {'estimate':>9s} {'wall':>8s} {'ratio':>6s} {'cpu':>7s} {'load':>5s}  "
+          "progress lines (estimate / actual left)")  # fmt: skip
     for name, args in CASES:
         if a.only and not any(o in name for o in a.only):
             continue
@@ -87,7 +94,8 @@ def main() -> None:
         rows[name] = r
         lines = " ".join(f"{x:.2f}" for x in r["line_ratios"][:8])
         worst = max(r["line_ratios"], key=lambda x: abs(__import__("math").log(x)), default=float("nan"))
-        print(f"{name:28s} {r['estimate_s']:8.0f}s {r['wall_s']:7.1f}s {r['ratio']:6.2f}  worst {worst:.2f}: {lines}"
+        print(f"{name:28s} {r['estimate_s']:8.0f}s {r['wall_s']:7.1f}s {r['ratio']:6.2f} {r['cpu_s']:6.1f}s {r['load']:5.1f}  "
+              f"worst {worst:.2f}: {lines}"
               + (f" (rc {r['rc']})" if r["rc"] else ""), flush=True)  # fmt: skip
     if a.json:
         with open(a.json, "w") as f:

@@ -67,25 +67,38 @@ from fleet.engine.budget_compile import (  # noqa: F401
 from fleet.scenario.schema import Scenario
 
 # ---------------------------------------------------------------- constants, measured (benchmarks/estimates.py)
-# Times are seconds of one core of the project's 2-core machine, busy as it usually is (process time of warm
-# runs of every shipped scenario; the wall time divides them by the share of the cores the run gets, cores()).
-#: per falling vehicle-step of the compiled loop, by vehicle model (the study's thesis_hold fixes included)
-FALL_S = {"basic": 4.5e-8, "extended": 5.5e-8, "passive": 4.5e-8, "dynamic": 0.0}
+# Times are seconds of one core of the project's 2-core machine: process time (not wall time: the wall time
+# divides them by the share of the cores the run gets beside the others' load, cores()), of warm runs in one
+# thread (fleet.simulate(..., workers=1) timed with time.process_time, the kernel loaded first). Measured
+# 2026-12 (issue 27): the default scenario 1.34e-4 s per trial of 4,000 steps (2,000 against 200 trials),
+# thesis/extended_kinematic 1.51e-4 (1,000 trials), fleet/row_of_8_staggered 1.87e-3 per trial of 8 gliders
+# (200 trials), concepts/00_reference_lander 6.94e-3 per trial of 8 landers on the study's sea (10 against 200
+# trials: 0.19 s besides, its terrain), 7.9e-8 more per resting vehicle-step (drops 600 s apart against 60);
+# the trade's 01_tracking cells 5.0 s of 50 trials.
+#: per falling vehicle-step of the compiled loop, by vehicle model (the study's thesis_hold fixes included).
+#: The passive lander's and the terrain's share are the reference lander's 1.41e-7 split evenly (not measured
+#: apart: every shipped lander is on terrain)
+FALL_S = {"basic": 2.2e-8, "extended": 2.6e-8, "passive": 7.0e-8, "dynamic": 0.0}
 #: per sub-step of the dynamic model (its RK4 step, fins and inner loop; dt / substep_s of them per step)
 SUBSTEP_S = 5.7e-7
 #: added per falling vehicle-step by each feature in use
-CHANNEL_S = 4.5e-8  # two-way or one-way fixes over the shared channel
-TERRAIN_S = 3.5e-8  # a seafloor that is not flat
+CHANNEL_S = 2.0e-8  # two-way or one-way fixes over the shared channel
+TERRAIN_S = 7.0e-8  # a seafloor that is not flat
 OU_MODE_S = 1.5e-9  # per mode of the shared (OU) current
 PROFILE_S = 5.0e-9  # a depth profile of the current
-BODIES_S = 2.0e-8  # collision checks (the broad phase's share per vehicle)
+BODIES_S = 1.0e-8  # collision checks (the broad phase's share per vehicle)
 #: per resting (landed) vehicle-step, and per trial-step (the ship, the water, the channel's clock)
-REST_S = 1.0e-8
-TRIAL_STEP_S = 2.5e-8
+REST_S = 8.0e-8
+TRIAL_STEP_S = 1.2e-8
+#: a run's terrain (the seafloor's grid built from its spectrum, before the first block)
+TERRAIN_RUN_S = 0.19
 #: steps taken from Python: per step of a block (the call into the kernel, the driver, the tracker), and per
 #: vehicle-step for the ship's tracking or adaptive release (numpy on every vehicle of the block)
 PY_STEP_S = 2.7e-4
 TRACKING_S = 2.3e-7
+#: and per step of a block for the ship's tracking (its estimate of every vehicle): 01_tracking's 5.0 s less
+#: its kernel, terrain and results (0.6 s), less the above, over its 8,201 steps
+TRACKING_STEP_S = 2.2e-4
 #: a policy law (kalman, pursuit: numpy in Python) and a camera law (a frame rendered and read) per vehicle-step
 POLICY_S = 3.0e-7
 CAMERA_S = 3.9e-4
@@ -95,12 +108,14 @@ CONTACT_S = 1.4e-3
 #: an array (spacing, operations)
 RESULT_S = 1.5e-5
 RESULT_TRIAL_S = 5.0e-4
-#: a run's own start before its first block (the scenario's records, the streams) and its end (the files)
-RUN_FIXED_S = 0.4
-#: a new process's start: Python, fleet and its libraries imported (what a dry run's estimate adds)
-STARTUP_S = 1.7
-#: loading a cached kernel
-LOAD_S = 0.5
+#: a run's own start before its first block (the scenario's records, the streams) and its end (the files), and
+#: loading a cached kernel: together 0.45-0.56 s of the default run's and fleet/row_of_8_staggered's process
+#: time (2.96 s and 2.05 s, `/usr/bin/time`) beside their blocks, results and start
+RUN_FIXED_S = 0.25
+LOAD_S = 0.25
+#: a new process's start: Python, fleet and its libraries imported (what a dry run's estimate adds; 0.9-1.1 s of
+#: process time, `fleet run --dry-run`)
+STARTUP_S = 1.0
 #: contacts per trial of two bodies released together within reach of one another (they touch all the way
 #: down: 54,722 contacts per trial among 100 gliders released at one point, 4,950 pairs); of two bodies aimed
 #: at one target that meet in the water (fleet/row_drop_5s: 12.8 per trial), and on landing (row_drop_120s:
@@ -182,7 +197,7 @@ class Budget:
     @property
     def blocks_s(self) -> float:
         """The blocks of trials' part of the running time (the progress bar's units)."""
-        return self.parts_s["kernel"] + self.parts_s["python"] + self.parts_s["contacts"]
+        return self.parts_s["setup"] + self.parts_s["kernel"] + self.parts_s["python"] + self.parts_s["contacts"]
 
     @property
     def tail_s(self) -> float:
@@ -347,12 +362,16 @@ def work(scenario: Scenario) -> Work:
 
 
 _OTHERS: list[float] = []  # (time, value) of the last look at the load
+#: looks at the threads runnable now (/proc/loadavg) and the seconds between them
+LOAD_SAMPLES = 11
+LOAD_SAMPLE_S = 0.01
 
 
 def others_running() -> float:
-    """How many threads of other processes want a core now: mostly the threads runnable at this moment
-    (``/proc/loadavg``, sampled five times, this one left out), a fifth the 1-minute load average (which
-    lags behind what just ended); looked at once a second at most."""
+    """How many threads of other processes want a core now: mostly the median of the threads runnable over a
+    tenth of a second (``/proc/loadavg``, :data:`LOAD_SAMPLES` looks, this one left out: the median, not the
+    mean, so that a burst of short threads at one look does not count as load for the whole run), a fifth the
+    1-minute load average (which lags behind what just ended); looked at once a second at most."""
     import time
 
     now = time.monotonic()
@@ -363,16 +382,24 @@ def others_running() -> float:
     except (OSError, AttributeError):
         load = 0.0
     seen = []
-    for _ in range(5):
-        try:
-            with open("/proc/loadavg") as f:
-                seen.append(int(f.read().split()[3].split("/")[0]) - 1)
-        except (OSError, ValueError, IndexError):
+    for _ in range(LOAD_SAMPLES):
+        n = _runnable()
+        if n is None:
             break
-        time.sleep(0.01)
-    value = 0.2 * load + 0.8 * max(sum(seen) / len(seen), 0.0) if seen else load
+        seen.append(n - 1)
+        time.sleep(LOAD_SAMPLE_S)
+    value = 0.2 * load + 0.8 * max(float(np.median(seen)), 0.0) if seen else load
     _OTHERS[:] = [now, value]
     return value
+
+
+def _runnable() -> int | None:
+    """The threads runnable on the machine now (this one's included), or None if it cannot tell."""
+    try:
+        with open("/proc/loadavg") as f:
+            return int(f.read().split()[3].split("/")[0])
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 def cores(workers: int | None, units: int) -> float:
@@ -391,12 +418,14 @@ def run_seconds(scenario: Scenario, trials: int, w: Work, parallel: float, logge
     kernel = trials * (w.falling * w.fall_s + w.resting * REST_S + w.steps * TRIAL_STEP_S)
     python = trials * w.falling * w.python_s
     stepped = blocks if w.python_steps else min(blocks, 1 if logged else 0)  # a logged block is stepped too
-    python += stepped * w.steps * PY_STEP_S + logged * v * w.steps * 2.0e-7
+    tracked = "tracking" in w.features
+    python += stepped * w.steps * (PY_STEP_S + TRACKING_STEP_S * tracked) + logged * v * w.steps * 2.0e-7
     contacts = trials * w.contacts * CONTACT_S
     results = trials * v * RESULT_S + (trials * RESULT_TRIAL_S if v > 1 else 0.0)
     share = max(min(parallel, blocks), 1e-3) if blocks > 1 else min(parallel, 1.0)
-    return {"kernel": kernel / share, "python": python / share, "contacts": contacts / share,
-            "results": (results + RUN_FIXED_S) / min(parallel, 1.0)}  # fmt: skip
+    one = min(parallel, 1.0)
+    return {"setup": TERRAIN_RUN_S * ("terrain" in w.features) / one, "kernel": kernel / share,
+            "python": python / share, "contacts": contacts / share, "results": (results + RUN_FIXED_S) / one}  # fmt: skip
 
 
 def memory_bytes(scenario: Scenario, trials: int, w: Work, parallel: float, logged: int = 0, plots: bool = False,

@@ -22,8 +22,10 @@ if TYPE_CHECKING:
 
 #: a worker process's start: importing fleet and its libraries (s)
 PROCESS_START_S = 2.0
-#: a cell's own cost beside its trials: validating it, building its records, its summary, its file (s)
-CELL_FIXED_S = 0.03
+#: a cell's own cost beside its trials: validating it, building its records, its summary, its file (s; 2 ms of
+#: process time measured in the worker's own function for the cells of sweeps/thesis_fig_3_16, which take 18 ms
+#: in all against the 15 ms of their trials, the rest the file and the pool's pickling, not measured apart)
+CELL_FIXED_S = 0.01
 
 
 @dataclass(frozen=True)
@@ -60,7 +62,8 @@ def estimate_cells(scenarios: list[Scenario], workers: int | None, post_s: float
                    threads: bool = False) -> CellsEstimate:  # fmt: skip
     """Wall time and memory of running every scenario (each its own trials): on ``workers`` processes, one
     cell each at a time (a sweep, a trade), or with ``threads`` one cell after another on ``workers`` threads
-    (``fleet reproduce``); ``post_s`` (wall s) after the last cell (tables, figures).
+    (``fleet reproduce``); ``post_s`` (one core's s, divided by the load's share as the rest) after the last cell
+    (tables, figures).
 
     Compiling: each kind of scenario (:func:`kind_of`) whose kernel is not cached is compiled once, the
     helpers a kind compiles serving the kinds after it (:func:`compile_seconds`)."""
@@ -101,8 +104,7 @@ def estimate_cells(scenarios: list[Scenario], workers: int | None, post_s: float
             cell_s.append(sum(parts.values()))
         else:
             parts = run_seconds(sc, n, w, 1.0)  # one core's seconds: a worker runs a cell on one thread
-            cell_s.append(parts["kernel"] + parts["python"] + parts["contacts"] + parts["results"] - RUN_FIXED_S
-                          + CELL_FIXED_S)  # fmt: skip
+            cell_s.append(sum(parts.values()) - RUN_FIXED_S + CELL_FIXED_S)
         budgets.append((sc, w))
     sc, w = max(budgets, key=lambda b: b[0].trials * b[0].vehicles_per_trial * (1 + b[1].contacts))
     biggest = estimate(sc, workers=1 if not threads else workers, cached=True, check_cache=False)
@@ -120,10 +122,11 @@ def estimate_cells(scenarios: list[Scenario], workers: int | None, post_s: float
     if uncached:
         memory += COMPILE_B * (1 if threads else procs)
     startup = STARTUP_S / one
-    seconds = startup + start + compile_s + cells + post_s
+    tail = post_s / one  # the table, report and figures: in this process, on one core's share
+    seconds = startup + start + compile_s + cells + tail
     return CellsEstimate(seconds, compile_s, len(kinds), uncached, cell_s,
                          replace_budget(biggest, seconds, compile_s, memory), overhead_s=start + compile_s,
-                         tail_s=post_s, startup_s=startup)  # fmt: skip
+                         tail_s=tail, startup_s=startup)  # fmt: skip
 
 
 def replace_budget(b: Budget, seconds: float, compile_s: float, memory: int) -> Budget:

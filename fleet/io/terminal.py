@@ -37,11 +37,17 @@ class Remaining:
     ``done`` units hold (default ``done / total``), for units of unequal cost.
     ``chunk``: units a worker takes at a time.
 
-    Before any unit is done the estimate is all there is. After, the rate
-    measured from the running time (compiling and the overhead left out)
-    takes over, fully once three waves of units are done: when the first of
-    the units started together finishes, the others in flight are about as
-    far along, so the work seen is at least a wave's.
+    Before any unit is done the estimate is all there is. In the first wave
+    of units the rate measured from the running time (compiling and the
+    overhead left out) takes over from it as the wave's units finish: when
+    the first of the units started together finishes, the others in flight
+    are about as far along, so the work seen is at least a wave's. Past the
+    first wave the time left is the measured rate's alone, measured from the
+    first unit done on (the work seen then and now; later the others in
+    flight are half-way through theirs on average): the estimate was made
+    from the load of one moment, the rate is what the run gets, and the
+    workers' start and compiling, whose length this process cannot see
+    exactly, are left out by construction.
     """
 
     def __init__(self, estimate_s: float | None, workers: int = 1, compiling: Callable[[], float] | None = None,
@@ -57,6 +63,7 @@ class Remaining:
         self.tail_s = tail_s
         self.began = time.monotonic()
         self.compiled_at_start = self.compiling()
+        self.first: tuple[float, float] | None = None  # (time, work seen) when the first unit was done
 
     def share(self, done: int, total: int) -> float:
         if total <= 0:
@@ -82,10 +89,15 @@ class Remaining:
             seen = max(f, min(flight * per_unit, 1.0))
         else:  # later, the others are half-way through theirs on average
             seen = min(f + 0.5 * (flight - self.chunk) * per_unit, 1.0)
+        if self.first is None:
+            self.first = (now, seen)
+        t1, seen1 = self.first
+        if done > flight and seen - seen1 > 0.5 * per_unit and now > t1:  # the rate since the first unit done
+            return (now - t1) * (1.0 - seen) / (seen - seen1) + self.tail_s
         measured = running * (1.0 - seen) / max(seen, 1e-9) + self.tail_s
         if prior is None:
             return measured
-        trust = min(1.0, max(f, done / (3.0 * flight)))
+        trust = min(1.0, max(f, done / flight))  # the first wave's time holds what compiling the watch missed
         return trust * measured + (1.0 - trust) * prior
 
 
@@ -150,9 +162,9 @@ def _piped(label: str, unit: str, left: Remaining) -> Iterator:
 
     def line(done: int, total: int) -> None:
         now = time.monotonic()
+        rest = left(done, total, now) if done < total else None  # at every unit: the rate's first point
         if done >= total or now - last[0] >= PIPED_PROGRESS_S or done == 0:
             last[0] = now
-            rest = left(done, total, now) if done < total else None
             tail = f", about {seconds_text(rest)} left" if rest is not None else ""
             _echo(f"{label}: {done:,}/{total:,} {unit}{tail}")
 
@@ -178,6 +190,8 @@ def _bar(label: str, unit: str, left: Remaining) -> Iterator:
 
         def update(done: int, total: int) -> None:
             state.update(done=done, total=total)
+            if total and done < total:
+                left(done, total)  # at every unit: the rate's first point
             bar.update(task, completed=done, total=total)
 
         with compile_notice(lambda text: bar.console.print(text)):

@@ -187,11 +187,12 @@ def test_remaining_time_leaves_compiling_out_and_counts_units_in_flight():
     t0 = left.began
     assert left(0, 10, now=t0) == pytest.approx(110.0)  # nothing done: the estimate, compiling included
     compiled[0] = 10.0  # the first 10 s were compiling; then the first of two blocks took 5 s
-    # 1 of 10 done, its twin about as far: 2 of 10 seen in 5 s of running: 20 s left measured; trusted as 1 of
-    # the 3 waves (of 2 blocks) that make it the estimate, the rest the prior's 95 s
-    assert left(1, 10, now=t0 + 15.0) == pytest.approx(20.0 / 6 + 95.0 * 5 / 6)
-    # 3 waves done: measured only, the other block in flight half done on average (6.5 of 10 seen in 30 s)
-    assert left(6, 10, now=t0 + 40.0) == pytest.approx(30.0 * 3.5 / 6.5)
+    # 1 of 10 done, its twin about as far: 2 of 10 seen in 5 s of running: 20 s left measured; trusted as half
+    # of the first wave (of 2 blocks), the rest the prior's 95 s
+    assert left(1, 10, now=t0 + 15.0) == pytest.approx(20.0 / 2 + 95.0 / 2)
+    # past the first wave: the rate since the first block done, the other block in flight half done on average
+    # (6.5 of 10 seen at 40 s, 2 of 10 at 15 s)
+    assert left(6, 10, now=t0 + 40.0) == pytest.approx(25.0 * 3.5 / 4.5)
     no_prior = Remaining(estimate_s=None, workers=2, tail_s=3.0)
     assert no_prior(5, 10, now=no_prior.began + 10.0) == pytest.approx(10.0 * 4.5 / 5.5 + 3.0)  # and the tail
     assert no_prior(10, 10) == 3.0

@@ -78,3 +78,63 @@ def test_an_estimate_of_many_cells_adds_their_work_and_each_kind_once():
     assert ten.cells_total_s - one.cells_total_s == pytest.approx(9 * one.cell_s[0], rel=1e-6)
     assert ten.seconds - one.seconds == pytest.approx(9 * one.cell_s[0], rel=1e-6)
     assert math.isclose(sum(ten.cell_s), 10 * one.cell_s[0], rel_tol=1e-9)
+
+
+def test_the_load_is_the_median_of_its_looks_so_a_burst_at_one_look_is_not_load(monkeypatch):
+    monkeypatch.undo()  # the real others_running, with its inputs replaced
+    looks = iter([3, 3, 40, 3, 41, 3, 3, 3, 42, 3, 3])  # this process and two others; bursts at three looks
+    monkeypatch.setattr(budget, "_runnable", lambda: next(looks))
+    monkeypatch.setattr(budget.os, "getloadavg", lambda: (2.2, 0.0, 0.0))
+    monkeypatch.setattr(budget, "LOAD_SAMPLE_S", 0.0)
+    budget._OTHERS.clear()
+    try:
+        assert budget.others_running() == pytest.approx(0.8 * 2 + 0.2 * 2.0)
+    finally:
+        budget._OTHERS.clear()
+
+
+def test_a_study_prices_what_follows_its_cells_on_the_share_of_a_core_the_load_leaves(monkeypatch):
+    """A trade's table, report and figures (post_s, one core's seconds) are in the estimate and are the
+    progress lines' tail, divided by the share of a core the others leave (2 cores, 2 others: two thirds)."""
+    cells = [_load(BASIC).model_copy(update={"trials": 100}) for _ in range(4)]
+    calm = budget.estimate_cells(cells, workers=2, post_s=6.0)
+    bare = budget.estimate_cells(cells, workers=2)
+    assert calm.tail_s == pytest.approx(6.0) and calm.seconds - bare.seconds == pytest.approx(6.0, rel=1e-9)
+    monkeypatch.setattr(budget, "others_running", lambda: 2.0)
+    monkeypatch.setattr(budget.os, "cpu_count", lambda: 2)
+    busy = budget.estimate_cells(cells, workers=2, post_s=6.0)
+    assert busy.tail_s == pytest.approx(6.0 * 3 / 2)
+    assert busy.cells_total_s == pytest.approx(calm.cells_total_s * 2, rel=1e-9)  # 2 workers on 1 core's share
+
+
+def test_progress_left_is_the_measured_rate_from_the_first_unit_on_whatever_the_estimate():
+    """On a synthetic clock, 2 workers, 10 equal units of 4 s each started in pairs, an estimate 10 times too
+    high and an overhead (the workers' start) estimated 3 s too long: the first wave's units move the time
+    left to the measured rate's; past the first wave it is the rate since the first unit, which neither the
+    estimate's error nor the overhead's reaches."""
+    from fleet.io.terminal import Remaining
+
+    left = Remaining(estimate_s=400.0, workers=2, overhead_s=5.0, tail_s=1.5)
+    t0 = left.began
+    assert left(0, 10, now=t0) == pytest.approx(401.5)  # nothing done: the estimate and the tail
+    # the workers really took 2 s to start: units 1-2 done at 6 s, 3-4 at 10 s, ... 9-10 at 22 s
+    first = left(1, 10, now=t0 + 6.0)  # its twin as far: 2 of 10 seen in 6 - 5 = 1 s of running (overhead over-counted)
+    assert first == pytest.approx(0.5 * (1.0 * 8 / 2 + 1.5) + 0.5 * (400.0 - 1.0 + 1.5))  # half the first wave
+    assert left(2, 10, now=t0 + 6.0) == pytest.approx(1.0 * 8 / 2 + 1.5)  # the wave done: the measured rate's
+    for done, t in ((3, 10.0), (5, 14.0), (7, 18.0)):  # the others in flight half-way: 0.5 unit more seen
+        seen, seen1 = (done + 0.5) / 10, 0.2
+        assert left(done, 10, now=t0 + t) == pytest.approx((t - 6.0) * (1 - seen) / (seen - seen1) + 1.5)
+    # 7 done at 18 s, one more half-way: 7.5 seen, true left 4 s (22 - 18) and the tail
+    assert left(7, 10, now=t0 + 18.0) == pytest.approx(12.0 * 2.5 / 5.5 + 1.5)
+    assert 0.5 * (4.0 + 1.5) <= left(7, 10, now=t0 + 18.0) <= 2.0 * (4.0 + 1.5)
+    assert left(10, 10, now=t0 + 22.0) == 1.5  # all done: what follows (the report, the figures)
+
+
+def test_progress_left_is_exact_for_equal_units_on_one_worker_whatever_the_overhead_estimate():
+    from fleet.io.terminal import Remaining
+
+    left = Remaining(estimate_s=1.0, workers=1, overhead_s=30.0, tail_s=2.0)  # both far off
+    t0 = left.began
+    left(1, 20, now=t0 + 7.0)  # the workers' start took 4 s, then a unit each 3 s
+    for done in range(2, 20):
+        assert left(done, 20, now=t0 + 4.0 + 3.0 * done) == pytest.approx(3.0 * (20 - done) + 2.0)
