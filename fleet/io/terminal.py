@@ -94,6 +94,9 @@ class Remaining:
         t1, seen1 = self.first
         if done > flight and seen - seen1 > 0.5 * per_unit and now > t1:  # the rate since the first unit done
             return (now - t1) * (1.0 - seen) / (seen - seen1) + self.tail_s
+        # the overhead is an estimate too (a study's compiling in its workers, which may be cached after all):
+        # in the first wave it is taken to be at most half the time to now
+        running = max(running, 0.5 * (elapsed - compiled))
         measured = running * (1.0 - seen) / max(seen, 1e-9) + self.tail_s
         if prior is None:
             return measured

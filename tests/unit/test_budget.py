@@ -118,9 +118,10 @@ def test_progress_left_is_the_measured_rate_from_the_first_unit_on_whatever_the_
     t0 = left.began
     assert left(0, 10, now=t0) == pytest.approx(401.5)  # nothing done: the estimate and the tail
     # the workers really took 2 s to start: units 1-2 done at 6 s, 3-4 at 10 s, ... 9-10 at 22 s
-    first = left(1, 10, now=t0 + 6.0)  # its twin as far: 2 of 10 seen in 6 - 5 = 1 s of running (overhead over-counted)
-    assert first == pytest.approx(0.5 * (1.0 * 8 / 2 + 1.5) + 0.5 * (400.0 - 1.0 + 1.5))  # half the first wave
-    assert left(2, 10, now=t0 + 6.0) == pytest.approx(1.0 * 8 / 2 + 1.5)  # the wave done: the measured rate's
+    # its twin as far: 2 of 10 seen in 6 - 5 = 1 s of running, the overhead over-counted: taken as 3 s at most
+    first = left(1, 10, now=t0 + 6.0)
+    assert first == pytest.approx(0.5 * (3.0 * 8 / 2 + 1.5) + 0.5 * (400.0 - 1.0 + 1.5))  # half the first wave
+    assert left(2, 10, now=t0 + 6.0) == pytest.approx(3.0 * 8 / 2 + 1.5)  # the wave done: the measured rate's
     for done, t in ((3, 10.0), (5, 14.0), (7, 18.0)):  # the others in flight half-way: 0.5 unit more seen
         seen, seen1 = (done + 0.5) / 10, 0.2
         assert left(done, 10, now=t0 + t) == pytest.approx((t - 6.0) * (1 - seen) / (seen - seen1) + 1.5)
@@ -138,3 +139,18 @@ def test_progress_left_is_exact_for_equal_units_on_one_worker_whatever_the_overh
     left(1, 20, now=t0 + 7.0)  # the workers' start took 4 s, then a unit each 3 s
     for done in range(2, 20):
         assert left(done, 20, now=t0 + 4.0 + 3.0 * done) == pytest.approx(3.0 * (20 - done) + 2.0)
+
+
+def test_an_overhead_estimated_longer_than_it_was_does_not_make_the_first_wave_say_nothing_is_left():
+    """A study's workers compile: the estimate put it at 180 s, it took 20; at the first cells done (30 s in)
+    the running time after the estimated overhead is nothing, and the time left would be the tail alone: the
+    overhead is taken as half the time to then at most."""
+    from fleet.io.terminal import Remaining
+
+    left = Remaining(estimate_s=100.0, workers=2, overhead_s=180.0, tail_s=6.0)
+    t0 = left.began
+    seen = 0.2  # 1 of 10 done, its twin as far
+    measured = 15.0 * (1 - seen) / seen + 6.0
+    prior = 100.0 - 0.0 + 6.0  # none of the estimate's running time spent, as the overhead's estimate has it
+    assert left(1, 10, now=t0 + 30.0) == pytest.approx(0.5 * measured + 0.5 * prior)
+    assert left(2, 10, now=t0 + 30.0) == pytest.approx(measured)  # the wave done: 40 s truly left, and the tail
