@@ -185,8 +185,10 @@ def trade(
                    f"figures ({time.perf_counter() - start:.1f} s)")  # fmt: skip
 
 
-#: the trade's table, report and four figures after its cells (s, measured)
-TRADE_POST_S = 6.0
+#: the trade's table, report and four figures after its cells (s of one core's process time, divided by the load's
+#: share of a core in the estimate: 4.6 s measured for trade/table_2_1's 60 finished cells, run_trade timed with
+#: time.process_time, matplotlib imported in it as in the command)
+TRADE_POST_S = 4.6
 
 
 @app.command()
