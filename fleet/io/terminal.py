@@ -39,7 +39,9 @@ class Remaining:
 
     Before any unit is done the estimate is all there is. In the first wave
     of units the rate measured from the running time (compiling and the
-    overhead left out) takes over from it as the wave's units finish: when
+    overhead left out) is blended in as the wave's units finish, for half at
+    most (that time holds whatever the overhead's estimate and the compile
+    watch missed): when
     the first of the units started together finishes, the others in flight
     are about as far along, so the work seen is at least a wave's. Past the
     first wave the time left is the measured rate's alone, measured from the
@@ -100,7 +102,8 @@ class Remaining:
         measured = running * (1.0 - seen) / max(seen, 1e-9) + self.tail_s
         if prior is None:
             return measured
-        trust = min(1.0, max(f, done / flight))  # the first wave's time holds what compiling the watch missed
+        # the first wave's time holds what the estimate of the overhead and the compile watch missed: half at most
+        trust = 0.5 * min(1.0, done / flight)
         return trust * measured + (1.0 - trust) * prior
 
 

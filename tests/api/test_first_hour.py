@@ -187,9 +187,9 @@ def test_remaining_time_leaves_compiling_out_and_counts_units_in_flight():
     t0 = left.began
     assert left(0, 10, now=t0) == pytest.approx(110.0)  # nothing done: the estimate, compiling included
     compiled[0] = 10.0  # the first 10 s were compiling; then the first of two blocks took 5 s
-    # 1 of 10 done, its twin about as far: 2 of 10 seen in 5 s of running: 20 s left measured; trusted as half
-    # of the first wave (of 2 blocks), the rest the prior's 95 s
-    assert left(1, 10, now=t0 + 15.0) == pytest.approx(20.0 / 2 + 95.0 / 2)
+    # 1 of 10 done, its twin about as far: 2 of 10 seen in 5 s of running: 20 s left measured; trusted for half
+    # of the half at most of the first wave (of 2 blocks), the rest the prior's 95 s
+    assert left(1, 10, now=t0 + 15.0) == pytest.approx(20.0 / 4 + 95.0 * 3 / 4)
     # past the first wave: the rate since the first block done, the other block in flight half done on average
     # (6.5 of 10 seen at 40 s, 2 of 10 at 15 s)
     assert left(6, 10, now=t0 + 40.0) == pytest.approx(25.0 * 3.5 / 4.5)

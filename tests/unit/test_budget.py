@@ -109,9 +109,9 @@ def test_a_study_prices_what_follows_its_cells_on_the_share_of_a_core_the_load_l
 
 def test_progress_left_is_the_measured_rate_from_the_first_unit_on_whatever_the_estimate():
     """On a synthetic clock, 2 workers, 10 equal units of 4 s each started in pairs, an estimate 10 times too
-    high and an overhead (the workers' start) estimated 3 s too long: the first wave's units move the time
-    left to the measured rate's; past the first wave it is the rate since the first unit, which neither the
-    estimate's error nor the overhead's reaches."""
+    high and an overhead (the workers' start) estimated 3 s too long: the first wave's units blend the
+    measured rate in, for half at most; past the first wave it is the rate since the first unit alone, which
+    neither the estimate's error nor the overhead's reaches."""
     from fleet.io.terminal import Remaining
 
     left = Remaining(estimate_s=400.0, workers=2, overhead_s=5.0, tail_s=1.5)
@@ -120,8 +120,8 @@ def test_progress_left_is_the_measured_rate_from_the_first_unit_on_whatever_the_
     # the workers really took 2 s to start: units 1-2 done at 6 s, 3-4 at 10 s, ... 9-10 at 22 s
     # its twin as far: 2 of 10 seen in 6 - 5 = 1 s of running, the overhead over-counted: taken as 3 s at most
     first = left(1, 10, now=t0 + 6.0)
-    assert first == pytest.approx(0.5 * (3.0 * 8 / 2 + 1.5) + 0.5 * (400.0 - 1.0 + 1.5))  # half the first wave
-    assert left(2, 10, now=t0 + 6.0) == pytest.approx(3.0 * 8 / 2 + 1.5)  # the wave done: the measured rate's
+    assert first == pytest.approx(0.25 * (3.0 * 8 / 2 + 1.5) + 0.75 * (400.0 - 1.0 + 1.5))  # half the first wave
+    assert left(2, 10, now=t0 + 6.0) == pytest.approx(0.5 * (3.0 * 8 / 2 + 1.5) + 0.5 * 400.5)  # the wave done
     for done, t in ((3, 10.0), (5, 14.0), (7, 18.0)):  # the others in flight half-way: 0.5 unit more seen
         seen, seen1 = (done + 0.5) / 10, 0.2
         assert left(done, 10, now=t0 + t) == pytest.approx((t - 6.0) * (1 - seen) / (seen - seen1) + 1.5)
@@ -152,5 +152,5 @@ def test_an_overhead_estimated_longer_than_it_was_does_not_make_the_first_wave_s
     seen = 0.2  # 1 of 10 done, its twin as far
     measured = 15.0 * (1 - seen) / seen + 6.0
     prior = 100.0 - 0.0 + 6.0  # none of the estimate's running time spent, as the overhead's estimate has it
-    assert left(1, 10, now=t0 + 30.0) == pytest.approx(0.5 * measured + 0.5 * prior)
-    assert left(2, 10, now=t0 + 30.0) == pytest.approx(measured)  # the wave done: 40 s truly left, and the tail
+    assert left(1, 10, now=t0 + 30.0) == pytest.approx(0.25 * measured + 0.75 * prior)
+    assert left(2, 10, now=t0 + 30.0) == pytest.approx(0.5 * measured + 0.5 * prior)  # the wave done
