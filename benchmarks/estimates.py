@@ -5,7 +5,10 @@ then for real with stderr piped, so progress comes as lines ("about N s
 left"), each stamped with the time it arrived. For every line the estimate
 of the time left is compared with the time that was actually left; the
 dry run's estimate with the whole run's wall time. A ratio within [0.5, 2]
-is what fleet promises. The machine's load moves both, so read the ratios.
+is what fleet promises. The machine's load moves both, so read the ratios:
+each row also gives the run's process time (its children's included) and
+the 1-minute load average at its start, which tell a model's error (process
+time against the estimate's parts, fleet.engine.budget) from the load's.
 
     python benchmarks/estimates.py [--only NAME ...] [--cold] [--json OUT]
 

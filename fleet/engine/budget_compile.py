@@ -13,13 +13,18 @@ import numpy as np
 from fleet.scenario.schema import Scenario
 
 #: compiling a kernel that is not cached: its own part (typing the step with its records, LLVM on the inlined
-#: whole), and the helpers of each feature when no earlier kernel compiled them (measured from empty caches,
-#: process time: 4.5 s for the study's kernel, 9.1 with collisions, 18.7 with the channel too, 6.6 on
-#: terrain, 10.6 for the dynamic model, 8.4 for the kalman policy, 13.7 for the tracked lander on the site)
-COMPILE_OWN_S = 2.0
-COMPILE_OWN_FEATURE_S = 0.5
-HELPERS_S = {"base": 2.5, "channel": 9.2, "terrain": 1.6, "ou": 0.3, "profile": 0.2, "bodies": 4.0,
-             "dynamic": 5.6, "commands": 3.4, "tracking": 2.3, "faults": 1.0}  # fmt: skip
+#: whole), and the helpers of each feature when no earlier kernel compiled them. Measured from empty caches as
+#: process time: first 4.5 s for the study's kernel, 9.1 with collisions, 18.7 with the channel too, 6.6 on
+#: terrain, 10.6 for the dynamic model, 8.4 for the kalman policy, 13.7 for the tracked lander on the site;
+#: re-measured 2026-12 (issue 27, benchmarks/estimates.py --cold, the process time less the warm run's):
+#: 3.1 s for the default scenario's kernel (6.1 - 3.0), 5.6 for fleet/row_drop_5s's with collisions
+#: (7.8 - 2.2), 8.8 for fleet/row_of_8_staggered's with the channel too (10.8 - 2.0). The own part, base,
+#: bodies and channel are fitted to those three; the features not re-measured keep their first figures times
+#: 0.6, the three kernels' ratio of now to then (0.69, 0.62, 0.47)
+COMPILE_OWN_S = 1.2
+COMPILE_OWN_FEATURE_S = 0.3
+HELPERS_S = {"base": 1.9, "channel": 2.9, "terrain": 1.0, "ou": 0.2, "profile": 0.1, "bodies": 2.2,
+             "dynamic": 3.4, "commands": 2.0, "tracking": 1.4, "faults": 0.6}  # fmt: skip
 #: a helper of each feature whose cache file tells that the feature's helpers were compiled
 HELPER_FILES = {"base": "kernel.move_vehicle__compiled", "channel": "channel.deliver_fixes__compiled",
                 "terrain": "landing.descend__compiled", "ou": "currents.move_water__compiled",
