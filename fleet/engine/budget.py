@@ -84,8 +84,12 @@ SUBSTEP_S = 5.7e-7
 #: added per falling vehicle-step by each feature in use
 CHANNEL_S = 2.0e-8  # two-way or one-way fixes over the shared channel
 TERRAIN_S = 7.0e-8  # a seafloor that is not flat
-OU_MODE_S = 1.5e-9  # per mode of the shared (OU) current
-PROFILE_S = 5.0e-9  # a depth profile of the current
+#: per mode of the shared (OU) current, and a depth profile of the current: the trade's deep_ocean and
+#: strong_current seas (both, 16 modes) against its study sea (neither): 0.9 s more process time for each
+#: cell of 50 trials of 8 vehicles (the cells of trade/table_2_1, time.process_time), 5.6e-7 per falling
+#: vehicle-step, put in the modes but for the profile's first figure (the two not measured apart)
+OU_MODE_S = 3.5e-8
+PROFILE_S = 5.0e-9
 BODIES_S = 1.0e-8  # collision checks (the broad phase's share per vehicle)
 #: per resting (landed) vehicle-step, and per trial-step (the ship, the water, the channel's clock)
 REST_S = 8.0e-8
@@ -102,8 +106,10 @@ TRACKING_STEP_S = 2.2e-4
 #: a policy law (kalman, pursuit: numpy in Python) and a camera law (a frame rendered and read) per vehicle-step
 POLICY_S = 3.0e-7
 CAMERA_S = 3.9e-4
-#: a contact decided by the narrow phase (python-fcl on the bodies' meshes, with its candidates)
-CONTACT_S = 1.4e-3
+#: a contact decided by the narrow phase (python-fcl on the bodies' meshes, with its candidates): 6.2e-4 s,
+#: fleet/row_drop_5s's 3.4 s of process time (benchmarks/estimates.py) less its start, loading, blocks and
+#: results (1.8 s), over its 200 trials' 2,560 contacts (12.8 per trial)
+CONTACT_S = 6.2e-4
 #: results: per (trial, vehicle) row of the landings and the summary, and per trial when several vehicles make
 #: an array (spacing, operations)
 RESULT_S = 1.5e-5

@@ -22,10 +22,10 @@ if TYPE_CHECKING:
 
 #: a worker process's start: importing fleet and its libraries (s)
 PROCESS_START_S = 2.0
-#: a cell's own cost beside its trials: validating it, building its records, its summary, its file (s; 2 ms of
-#: process time measured in the worker's own function for the cells of sweeps/thesis_fig_3_16, which take 18 ms
-#: in all against the 15 ms of their trials, the rest the file and the pool's pickling, not measured apart)
-CELL_FIXED_S = 0.01
+#: a cell's own cost beside its trials: validating it, building its records, its summary, its file (s): the
+#: process time of sweeps/thesis_fig_3_16 (32.1-32.7 s for 1,600 cells of 100 trials, its workers' included,
+#: benchmarks/estimates.py), less its start (1 s), is 19.5 ms a cell, of which its trials 15.2 and results 1.5
+CELL_FIXED_S = 0.003
 
 
 @dataclass(frozen=True)
