@@ -146,11 +146,9 @@ class Seabed:
         return np.full(x.shape, self.depth_m) if self.floor is None else self.floor.depth_at(x, y)
 
 
-def load_seabed(
-    run_dir: str | Path, scenario: Scenario | str | Path | None = None
-) -> Seabed | None:
-    """The seabed of a run: of ``scenario`` (the Scenario, or its file), else of the copy the run directory
-    holds (:data:`SCENARIO_FILES`); None when there is neither, or (with a warning) when the copy cannot be read."""
+def run_scenario(run_dir: str | Path, scenario: Scenario | str | Path | None = None) -> Scenario | None:
+    """The scenario of a run: ``scenario`` (the Scenario, or its file), else the copy the run directory holds
+    (:data:`SCENARIO_FILES`); None when there is neither, or (with a warning) when the copy cannot be read."""
     from fleet.scenario import InputError, Scenario, load_scenario
 
     if scenario is None:
@@ -158,13 +156,19 @@ def load_seabed(
         if not found:
             return None
         try:
-            scenario = load_scenario(found[0])
+            return load_scenario(found[0])
         except (InputError, ValueError, OSError) as err:
             warnings.warn(f"{found[0]}: {err}; plotted without the seafloor", stacklevel=2)
             return None
-    elif not isinstance(scenario, Scenario):
-        scenario = load_scenario(scenario)
-    return Seabed.from_scenario(scenario)
+    return scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+
+
+def load_seabed(
+    run_dir: str | Path, scenario: Scenario | str | Path | None = None
+) -> Seabed | None:
+    """The seabed of a run's scenario (:func:`run_scenario`); None without one."""
+    scenario = run_scenario(run_dir, scenario)
+    return None if scenario is None else Seabed.from_scenario(scenario)
 
 
 #: each plot and the file of the run directory it is drawn from

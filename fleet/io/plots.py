@@ -47,6 +47,7 @@ from fleet.io.plot_base import (  # noqa: F401
     _titled,
     figure_legend,
     load_seabed,
+    run_scenario,
     suptitle,
     vehicle_colourbar,
     vehicle_colours,
@@ -114,7 +115,9 @@ def plot_run(run_dir: str | Path, tolerance_m: float | None = None,
         name = summary.get("scenario") or ""
         if tolerance_m is None:
             tolerance_m = summary.get("tolerance_m")
-    seabed = load_seabed(run_dir, scenario)
+    ran = run_scenario(run_dir, scenario)
+    seabed = None if ran is None else Seabed.from_scenario(ran)
+    one_way = ran is not None and ran.navigation.timing == "one_way"
     landings = pd.read_parquet(landings_path)
     written = [
         landing_scatter(landings, tolerance_m or 5.0, out / "landings.png", name, seabed),
@@ -128,14 +131,24 @@ def plot_run(run_dir: str | Path, tolerance_m: float | None = None,
     ev_path = run_dir / "log_events.parquet"
     if ev_path.exists():
         written.append(
-            channel_timeline(pd.read_parquet(ev_path), out / "channel_timeline.png", name=name)
+            channel_timeline(pd.read_parquet(ev_path), out / "channel_timeline.png", name=name, one_way=one_way)
         )
     return written
 
 
 def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s: float = 60.0,
-                     name: str = "") -> Path:  # fmt: skip
-    """Channel use per vehicle: each fix drawn as the round trip that ended in it.
+                     name: str = "", one_way: bool = False) -> Path:  # fmt: skip
+    """Write :func:`channel_figure` to ``path``."""
+    fig = channel_figure(events, sound_speed_mps, zoom_s, name, one_way)
+    fig.savefig(path, dpi=110)
+    _plt().close(fig)
+    return path
+
+
+def channel_figure(events, sound_speed_mps: float = 1500.0, zoom_s: float = 60.0, name: str = "",
+                   one_way: bool = False):  # fmt: skip
+    """Channel use per vehicle: each fix drawn as the round trip that ended in it (two-way timing), or with
+    ``one_way`` as the vehicle's one-way transmission that ended in it (its slot: one-way travel time).
 
     Top: the whole descent; bottom: the ``zoom_s`` seconds before the first
     landing (when the most vehicles share the channel), where single pings can
@@ -160,9 +173,10 @@ def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s
     for ax, (lo, hi) in zip(axes, windows, strict=True):
         for v in vehicles:
             f = fixes[(fixes["vehicle"] == v) & (fixes["time_s"] >= lo) & (fixes["time_s"] <= hi)]
-            trip = 2.0 * f["slant_range_m"].to_numpy() / sound_speed_mps
+            trip = (1.0 if one_way else 2.0) * f["slant_range_m"].to_numpy() / sound_speed_mps
+            what = "one-way transmission ending in a fix" if one_way else "round trip ending in a fix"
             ax.broken_barh(list(zip(f["time_s"] - trip, trip, strict=True)), (v - 0.3, 0.6),
-                           color="tab:blue", alpha=0.6, label="round trip ending in a fix" if v == vehicles[0] else None)  # fmt: skip
+                           color="tab:blue", alpha=0.6, label=what if v == vehicles[0] else None)  # fmt: skip
         for kind, (marker, color, label) in styles.items():
             sub = ev[(ev["kind"] == kind) & (ev["time_s"] >= lo) & (ev["time_s"] <= hi)]
             if len(sub):
@@ -193,6 +207,4 @@ def channel_timeline(events, path: Path, sound_speed_mps: float = 1500.0, zoom_s
                 handles.append(h)
                 labels.append(lab)
     figure_legend(fig, handles, labels, ncol=4)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig

@@ -172,18 +172,23 @@ def test_channel_timeline_reads_at_a_glance(case, tmp_path):
     _, res, _ = case
     if not len(res.log_events):
         pytest.skip("no events logged")
-    captured = []
-    real = plots._plt().close
-    try:
-        plots._plt().close = lambda f=None: captured.append(
-            f
-        )  # keep the figure the function writes and closes
-        plots.channel_timeline(res.log_events, tmp_path / "c.png")
-    finally:
-        plots._plt().close = real
-    (fig,) = captured
+    fig = plots.channel_figure(res.log_events)
     try:
         assert layout_defects(fig) == []
+    finally:
+        _close(fig)
+
+
+@pytest.mark.parametrize("one_way, span_s", [(False, 2.0), (True, 1.0)])
+def test_the_channel_timeline_draws_each_fix_as_its_timing_uses_the_channel(one_way, span_s):
+    """A fix from 1,500 m at 1,500 m/s ended a 2 s round trip (two-way) or a 1 s transmission (one-way)."""
+    events = pd.DataFrame({"trial": [0, 0], "vehicle": [0, 0], "time_s": [10.0, 400.0], "kind": ["fix", "landing"],
+                           "slant_range_m": [1500.0, np.nan]})  # fmt: skip
+    fig = plots.channel_figure(events, one_way=one_way)
+    try:
+        bars = [c for c in fig.axes[0].collections if len(c.get_paths()) and c.get_label() != "landing"]
+        x = bars[0].get_paths()[0].vertices[:, 0]
+        assert np.isclose(x.min(), 10.0 - span_s) and np.isclose(x.max(), 10.0)
     finally:
         _close(fig)
 
