@@ -93,11 +93,13 @@ def test_figure_2_4_at_least_one_of_n_within_r(cells):
     closest = land.groupby(["trial", "target"])["error_m"].min().to_numpy()  # the truly closest of the N
     assert closest.size == 200 * sc.vehicles_per_trial // n_per
     sigma = _analytic_sigma(sc)
+    # three radii, one 95 % statement: each interval at 1 - 0.05 / 3 (Bonferroni, two-sided z = 2.394)
+    z = 2.3939797998185104
     for r in (25.0, 50.0, 100.0):
         p = 1.0 - math.exp(-(r**2) / (2 * sigma**2))
         want = 1.0 - (1.0 - p) ** n_per
         k = int((closest <= r).sum())
-        lo, hi = wilson(k, closest.size)
+        lo, hi = wilson(k, closest.size, z)
         assert lo < want < hi, (r, k / closest.size, want)
     # the 1-D figure the study used (p = 0.68 within one sigma) would claim 0.967 for N = 3 within sigma:
     k = int((closest <= sigma).sum())

@@ -321,13 +321,16 @@ def test_no_nan_or_inf_in_any_record(run):
 # 2. the seafloor
 
 
-def floor_depth(run: Run, x, y) -> np.ndarray:
-    """The seafloor's depth at (x, y): the nominal depth on a flat floor, else the heightfield (numpy)."""
+def floor_depth(run: Run, x, y, trial) -> np.ndarray:
+    """The seafloor's depth at (x, y) of trial ``trial`` (broadcast with them): the nominal depth on a flat
+    floor, else the heightfield (numpy) where that trial's row sits on the site (its ``row_offset_m``:
+    deployment.targets.origin_spread_m)."""
     hf = run.params.heightfield
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     if hf is None:
-        return np.full(x.shape, run.scenario.ocean.depth_m)
-    return hf.depth_at(x, y)
+        return np.full(np.broadcast(x, y).shape, run.scenario.ocean.depth_m)
+    off = run.results.state.ship.row_offset_m[np.asarray(trial, dtype=np.int64)]
+    return hf.depth_at(x + off[..., 0], y + off[..., 1])
 
 
 def landing_vertices(run: Run) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -373,18 +376,18 @@ def deepest_rest(run: Run, trial: np.ndarray, vehicle: np.ndarray, x: np.ndarray
         for legs_out in (True, False):
             v = verts[j][0 if legs_out else 1]
             sel = (vehicle == j) & (failed[trial, j] != legs_out) & ~at_rest
-            ground = floor_depth(run, x[sel, None] + v[None, :, 0], y[sel, None] + v[None, :, 1])
+            ground = floor_depth(run, x[sel, None] + v[None, :, 0], y[sel, None] + v[None, :, 1], trial[sel, None])
             out[sel] = (ground + v[None, :, 2]).min(axis=1)
             for r in np.flatnonzero((vehicle == j) & (failed[trial, j] != legs_out) & at_rest):
                 w = turned_vertices(v, axes[trial[r], j])
-                ground = floor_depth(run, x[r] + w[:, 0], y[r] + w[:, 1])
+                ground = floor_depth(run, x[r] + w[:, 0], y[r] + w[:, 1], trial[r])
                 out[r] = (ground + w[:, 2]).min()
     return out
 
 
 def below_floor(run: Run, traj: pd.DataFrame, tol: float = FLOOR_TOL_M) -> pd.DataFrame:
     """Trajectory rows whose reference point is deeper than the seafloor at its own (x, y) by over ``tol``."""
-    under = traj["depth_m"].to_numpy() - floor_depth(run, traj["x_m"], traj["y_m"])
+    under = traj["depth_m"].to_numpy() - floor_depth(run, traj["x_m"], traj["y_m"], traj["trial"])
     return traj[under > tol].assign(below_m=under[under > tol])
 
 
@@ -419,7 +422,7 @@ def not_resting(run: Run, land: pd.DataFrame, tol: float = FLOOR_TOL_M) -> list[
     if (lift < -tol).any() or (lift > travel + tol).any():
         worst = float(np.max(np.maximum(-lift, lift - travel)))
         bad.append(f"rest depth off the body's contact depth (less the legs' travel) by up to {worst:.3g} m")
-    floor_gap = np.abs(land["seafloor_depth_m"].to_numpy() - floor_depth(run, x, y))
+    floor_gap = np.abs(land["seafloor_depth_m"].to_numpy() - floor_depth(run, x, y, i))
     if (floor_gap > tol).any():
         bad.append(f"seafloor_depth_m off the terrain under the point by up to {floor_gap.max():.3g} m")
     alt = land["altitude_at_landing_m"].to_numpy() - (land["seafloor_depth_m"] - land["rest_depth_m"]).to_numpy()
