@@ -253,6 +253,22 @@ def results(state: FleetState, params: Params):
     return Results(scenario=params.scenario, params=params, state=state, seed=params.seed)
 
 
+def _idle_until(veh: np.ndarray, params: Params, k: int) -> int:
+    """The step during which the next body drops when none is in the water (``k`` when one is, or none waits):
+    the first step j whose end, j dt + dt, passes the earliest waiting drop (the kernel's own test)."""
+    status = veh["status"]
+    if (status == FALLING).any():
+        return k
+    waiting = (status == PENDING).any(axis=0)
+    if not waiting.any():
+        return k
+    first, dt = float(params.drop_s[waiting].min()), params.dt_s
+    j = max(k, int(first // dt) - 1)
+    while not j * dt + dt > first:
+        j += 1
+    return min(j, params.max_steps)
+
+
 def _advance(k0: int, k_end: int, params: Params, kern: Kernel, cand: Candidates, streams: Streams, commands,
              stop_on_contact: bool, held: KernelStreams | None = None) -> int:  # fmt: skip
     """The compiled step(s), drawing from copies of the streams' states (fleet.engine.draws), or from ``held``."""
@@ -414,8 +430,15 @@ def rollout(params: Params, trials: int, streams: Streams, sink: Sink | None = N
         sink.record(0.0, ids, state, rows)
     contacts: list[Contact] = []
     held = take(streams) if stepped else None  # stepped: the kernel's stream states held for the whole loop
+    # steps with no body in the water need nothing from Python (a retry's wait for its drop): the kernel takes
+    # them in one call, the same steps and draws; not with a sink (it records every step) or cameras (they draw)
+    skip_idle = stepped and sink is None and driver.cameras is None
+    idle_cmd = np.zeros((trials, params.vehicles, 2)) if driver.active else None
     k = 0
     while k < params.max_steps:
+        if skip_idle and (idle := _idle_until(kern.vehicles, params, k)) > k:
+            k = _advance(k, idle, params, kern, cand, streams, idle_cmd, stop_on_contact, held)
+            continue
         if tracker.active:
             tracker.before(replace(state, step=k), params)
         cmd = driver(replace(state, step=k), params).values if driver.active else None

@@ -182,3 +182,26 @@ def test_joined_episodes_keep_the_records_layout():
     assert state.kernel.vehicles.dtype == VEHICLE and state.kernel.vehicles.dtype.itemsize == VEHICLE.itemsize
     assert state.kernel.ship.dtype == SHIP and state.kernel.vehicles.shape == (3, params.vehicles)
     assert state.kernel.vehicles.ctypes.data % 64 == 0  # on a cache line, as every state the loop makes
+
+
+@pytest.mark.parametrize("concept, over", [("08_glider_kalman_legs", {}), ("01_tracking", {"deployment.release": "adaptive"}),
+                                           ("02_owtt", {"deployment.calibration.kind": "first_lander"})])  # fmt: skip
+def test_a_retrys_wait_is_taken_in_one_call_with_the_same_results(concept, over, monkeypatch):
+    """A stepped rollout (a policy law, the ship's tracking or adaptive release) takes the steps with no body
+    in the water (a retry's wait for its drop) in one kernel call: the same steps and draws as one at a time."""
+    from fleet.engine import loop
+
+    sc = fleet.load_scenario(SCENARIOS / "concepts" / f"{concept}.yaml", {"trials": 3, **over})
+    calls = []
+    real = loop._advance
+    monkeypatch.setattr(loop, "_advance", lambda k0, k_end, *a: calls.append(k_end - k0) or real(k0, k_end, *a))
+    fast = simulate(sc)
+    waits = [n for n in calls if n > 1]
+    fast_calls = len(calls)
+    calls.clear()
+    monkeypatch.setattr(loop, "_idle_until", lambda veh, params, k: k)  # every step from Python
+    slow = simulate(sc)
+    assert waits and max(calls) == 1 and len(calls) == fast_calls - len(waits) + sum(waits)  # as many steps
+    assert fast.landings.equals(slow.landings)
+    assert fast.collisions.equals(slow.collisions)
+    assert fast.summary["operations"] == slow.summary["operations"]
