@@ -96,13 +96,16 @@ REST_S = 8.0e-8
 TRIAL_STEP_S = 1.2e-8
 #: a run's terrain (the seafloor's grid built from its spectrum, before the first block)
 TERRAIN_RUN_S = 0.19
-#: steps taken from Python: per step of a block (the call into the kernel, the driver, the tracker), and per
-#: vehicle-step for the ship's tracking or adaptive release (numpy on every vehicle of the block)
-PY_STEP_S = 2.7e-4
+#: steps taken from Python: per step of a block with a body in the water (the call into the kernel and the
+#: ship's tracker; a retry's wait is one call, fleet.engine.loop), and per vehicle-step for the ship's tracking
+#: or adaptive release (numpy on every vehicle of the block). Process time of concepts/01_tracking (three
+#: attempts, 3 x 8,201 steps) at 10 and 100 trials, less concepts/05_glider's at the same trials (its kernel and
+#: results): 1.21 and 1.96 s, so 4.6e-5 s per step
+PY_STEP_S = 4.6e-5
 TRACKING_S = 2.3e-7
-#: and per step of a block for the ship's tracking (its estimate of every vehicle): 01_tracking's 5.0 s less
-#: its kernel, terrain and results (0.6 s), less the above, over its 8,201 steps
-TRACKING_STEP_S = 2.2e-4
+#: and per such step for a driver's policy (its observation and act): concepts/08_glider_kalman_legs the same
+#: way, 1.82 and 2.84 s, 6.9e-5 s per step, less the above
+POLICY_STEP_S = 2.3e-5
 #: a policy law (kalman, pursuit: numpy in Python) and a camera law (a frame rendered and read) per vehicle-step
 POLICY_S = 3.0e-7
 CAMERA_S = 3.9e-4
@@ -422,10 +425,12 @@ def run_seconds(scenario: Scenario, trials: int, w: Work, parallel: float, logge
     v = scenario.vehicles_per_trial
     blocks = max(1, math.ceil(trials / C.BLOCK_TRIALS))
     kernel = trials * (w.falling * w.fall_s + w.resting * REST_S + w.steps * TRIAL_STEP_S)
-    python = trials * w.falling * w.python_s
+    # every retry flown (an upper bound: a block flies an attempt only when one of its targets still misses)
+    attempts = scenario.deployment.retry.max_attempts
+    python = trials * w.falling * w.python_s * attempts
     stepped = blocks if w.python_steps else min(blocks, 1 if logged else 0)  # a logged block is stepped too
-    tracked = "tracking" in w.features
-    python += stepped * w.steps * (PY_STEP_S + TRACKING_STEP_S * tracked) + logged * v * w.steps * 2.0e-7
+    policy = "commands" in w.features
+    python += stepped * w.steps * attempts * (PY_STEP_S + POLICY_STEP_S * policy) + logged * v * w.steps * 2.0e-7
     contacts = trials * w.contacts * CONTACT_S
     results = trials * v * RESULT_S + (trials * RESULT_TRIAL_S if v > 1 else 0.0)
     share = max(min(parallel, blocks), 1e-3) if blocks > 1 else min(parallel, 1.0)
