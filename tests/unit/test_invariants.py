@@ -726,7 +726,7 @@ def test_checkers_flag_a_point_under_the_floor(fractal_run):
     traj = fractal_run.results.log_trajectories.copy()
     assert below_floor(fractal_run, traj).empty and body_under_terrain(fractal_run, traj).empty
     k = traj.index[len(traj) // 2]
-    traj.loc[k, "depth_m"] = float(floor_depth(fractal_run, traj.loc[k, "x_m"], traj.loc[k, "y_m"])) + 1e-6
+    traj.loc[k, "depth_m"] = float(floor_depth(fractal_run, traj.loc[k, "x_m"], traj.loc[k, "y_m"], traj.loc[k, "trial"])) + 1e-6
     assert list(below_floor(fractal_run, traj).index) == [k]
     assert list(body_under_terrain(fractal_run, traj).index) == [k]
     land = fractal_run.results.landings.copy()
