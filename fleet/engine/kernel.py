@@ -145,6 +145,7 @@ def move_vehicles(p, s, streams, commands, i, span, dropped):
     """
     veh = s.vehicles
     vp = p.vehicles
+    floor = site_floor(p.floor, s.ship[i].row_offset_m)  # the seafloor under this trial's row, once a step
     falling = 0
     dirty = False
     dh, lo, hi = 0.0, math.inf, -math.inf
@@ -164,7 +165,7 @@ def move_vehicles(p, s, streams, commands, i, span, dropped):
             continue
         else:
             start = span.t
-        if move_vehicle(p, s, streams, commands, i, j, start, span):
+        if move_vehicle(p, s, streams, commands, floor, i, j, start, span):
             dirty = True
         else:
             falling += 1
@@ -173,8 +174,10 @@ def move_vehicles(p, s, streams, commands, i, span, dropped):
 
 
 @compiled(inline=True)
-def move_vehicle(p, s, streams, commands, i, j, start, span):
+def move_vehicle(p, s, streams, commands, floor, i, j, start, span):
     """Vehicle j of trial i over [start, span.end_t): command, move, land; returns True at touchdown.
+
+    ``floor``: the seafloor under the trial's row (:func:`fleet.physics.ocean.seafloor.site_floor`; None: flat).
 
     The fix it acts on is the one held at the step's start (:func:`take_fixes`). A vehicle of
     the dynamic model moves as a body (:func:`move_body`); the others here.
@@ -194,7 +197,6 @@ def move_vehicle(p, s, streams, commands, i, j, start, span):
     noise = pj.noise_m_per_sqrt_s
     n1 = normal(streams.process)
     n2 = normal(streams.process)
-    floor = site_floor(p.floor, s.ship[i].row_offset_m)  # the seafloor under this trial's row
     body, touched = move_body(p.dynamic, p, floor, j, r, pj, Motion(vx, vy, cu, cv, noise * n1, noise * n2), start,
                               avail, span.sqdt)  # fmt: skip
     if body:
