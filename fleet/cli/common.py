@@ -21,7 +21,7 @@ from pathlib import Path
 
 import typer
 
-from fleet.io.terminal import seconds_text  # noqa: F401  (the CLI's own name for it)
+from fleet.io.terminal import seconds_text
 from fleet.scenario import InputError
 
 EXIT_INPUT = 2

@@ -92,9 +92,7 @@ def figure_legend(fig, handles, labels, ncol: int, **kw):
 class Obstacle:
     """An obstacle as it stands in the run: its footprint seen from above and its vertical extent."""
 
-    footprint_m: (
-        np.ndarray
-    )  # (k, 2) convex hull of the mesh's vertices in x, y (local frame), anticlockwise
+    footprint_m: np.ndarray  # (k, 2) convex hull of the mesh's vertices in x, y (local frame), anticlockwise
     base_depth_m: float  # depth of the mesh's lowest point
     top_depth_m: float  # depth of its highest point
 
@@ -126,9 +124,7 @@ class Seabed:
         if scenario.ocean.seafloor.obstacles:
             m = build_meshes(scenario)
             for k, row in zip(m.obstacle, m.obstacles, strict=True):
-                v = (
-                    np.asarray(m.meshes[k].vertices, dtype=float) + row[4:7]
-                )  # the mesh where it stands, z up
+                v = np.asarray(m.meshes[k].vertices, dtype=float) + row[4:7]  # the mesh where it stands, z up
                 xy = v[:, :2]
                 hull = xy[ConvexHull(xy).vertices]
                 obstacles.append(Obstacle(hull, float(-v[:, 2].min()), float(-v[:, 2].max())))

@@ -73,9 +73,7 @@ def landing_figure(landings, tolerance_m: float, name: str = "", seabed: Seabed 
     many = len(colour) > MAX_LEGEND_VEHICLES
     # a colour per vehicle (the same in both panels), every trial's landings pooled
     point = np.array([colour[v] for v in landed["vehicle"]]) if colour else "tab:blue"
-    pooled = f"landings ({len(landed)}, {trials} trials pooled" + (
-        "; colour: vehicle)" if colour else ")"
-    )
+    pooled = f"landings ({len(landed)}, {trials} trials pooled)"  # the legend's title when colours are vehicles
     ax.scatter(
         landed["x_m"],
         landed["y_m"],
@@ -113,12 +111,8 @@ def landing_figure(landings, tolerance_m: float, name: str = "", seabed: Seabed 
             MaxNLocator(nbins=max(2, int(plan_h / 0.45)), steps=[1, 2, 2.5, 5, 10])
         )
         geographic_axes(ax, seabed.frame)
-    if colour:  # what the vehicles' colours stand for, in the legend's title (or the colour bar's label)
-        pooled = pooled.replace("; colour: vehicle)", ")")
     handles, labels = ax.get_legend_handles_labels()
-    order = sorted(
-        range(len(labels)), key=lambda i: labels[i].startswith(("obstacles", "vehicle "))
-    )  # those last
+    order = sorted(range(len(labels)), key=lambda i: labels[i].startswith(("obstacles", "vehicle ")))  # those last
     # below the panels, outside every data area (it also names the right panel's circle and cross)
     figure_legend(fig, [handles[i] for i in order], [labels[i] for i in order], ncol=len(labels),
                   title=pooled if colour else None, title_fontsize=8)  # fmt: skip
@@ -288,8 +282,6 @@ def histogram_figure(landings, name: str = ""):
         ax.set_xlabel(label)
         ax.set_ylabel("landings per bin")
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # counts: whole numbers
-        ax.legend(
-            fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), frameon=False
-        )  # above the bars
+        ax.legend(fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), frameon=False)  # above the bars
     suptitle(fig, _titled("landing error per axis", name))
     return fig

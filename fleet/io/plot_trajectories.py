@@ -49,9 +49,7 @@ def trajectories_figure(traj, name: str = "", seabed: Seabed | None = None):
     plt = _plt()
     trials = sorted(traj["trial"].unique())[:MAX_TRAJECTORY_TRIALS]
     shown = traj[traj["trial"].isin(trials)]
-    ends = shown.groupby(["trial", "vehicle"], sort=True).tail(
-        1
-    )  # the touchdown (or the last snapshot)
+    ends = shown.groupby(["trial", "vehicle"], sort=True).tail(1)  # the touchdown (or the last snapshot)
     near = _near_floor(shown, ends, seabed) if seabed is not None else None
     vehicles = sorted(shown["vehicle"].unique())
     single = len(vehicles) == 1
@@ -130,9 +128,7 @@ class _Near:
     top_m: float
     bottom_m: float
     half_width_m: tuple[float, float]  # of the floor drawn under each landing, per panel (x, y)
-    floors: list[
-        tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
-    ]  # per end: (s_x, depth_x, s_y, depth_y)
+    floors: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]  # per end: (s_x, depth_x, s_y, depth_y)
     #: per obstacle: (x range or None, y range or None: its offsets from the nearest target where in view, top,
     #: base, the floor under it as a floor under a landing)
     boxes: list[tuple[tuple[float, float] | None, tuple[float, float] | None, float, float, tuple]]

@@ -170,11 +170,11 @@ def channel_figure(events, sound_speed_mps: float = 1500.0, zoom_s: float = 60.0
     styles = {"lost": ("x", "tab:red", "reply lost"), "garbled": ("x", "tab:purple", "replies garbled"),
               "landing": ("v", "k", "landing")}  # fmt: skip
     fixes = ev[ev["kind"] == "fix"]
+    legs, what = (1.0, "one-way transmission ending in a fix") if one_way else (2.0, "round trip ending in a fix")
     for ax, (lo, hi) in zip(axes, windows, strict=True):
         for v in vehicles:
             f = fixes[(fixes["vehicle"] == v) & (fixes["time_s"] >= lo) & (fixes["time_s"] <= hi)]
-            trip = (1.0 if one_way else 2.0) * f["slant_range_m"].to_numpy() / sound_speed_mps
-            what = "one-way transmission ending in a fix" if one_way else "round trip ending in a fix"
+            trip = legs * f["slant_range_m"].to_numpy() / sound_speed_mps
             ax.broken_barh(list(zip(f["time_s"] - trip, trip, strict=True)), (v - 0.3, 0.6),
                            color="tab:blue", alpha=0.6, label=what if v == vehicles[0] else None)  # fmt: skip
         for kind, (marker, color, label) in styles.items():
@@ -189,9 +189,7 @@ def channel_figure(events, sound_speed_mps: float = 1500.0, zoom_s: float = 60.0
                     label=label,
                     zorder=3,
                 )
-        ax.set_xlim(
-            lo - 0.01 * (hi - lo), hi + 0.03 * (hi - lo)
-        )  # a landing's marker at the end drawn whole
+        ax.set_xlim(lo - 0.01 * (hi - lo), hi + 0.03 * (hi - lo))  # a landing's marker at the end drawn whole
         ax.set_yticks(vehicles)
         ax.set_ylabel("vehicle")
         ax.grid(alpha=0.3, axis="x")

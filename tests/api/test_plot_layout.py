@@ -97,9 +97,7 @@ def layout_defects(fig) -> list[str]:
     ticks |= {
         id(t.label2) for ax in fig.axes for a in (ax.xaxis, ax.yaxis) for t in a.get_major_ticks()
     }
-    for text in fig.findobj(
-        Text
-    ):  # titles, axis labels, legends (the ticks in view: checked above)
+    for text in fig.findobj(Text):  # titles, axis labels, legends (the ticks in view: checked above)
         if id(text) in ticks or not text.get_visible() or not text.get_text().strip():
             continue
         box = text.get_window_extent(r)
@@ -168,7 +166,7 @@ def test_histogram_reads_at_a_glance(case):
         _close(fig)
 
 
-def test_channel_timeline_reads_at_a_glance(case, tmp_path):
+def test_channel_timeline_reads_at_a_glance(case):
     _, res, _ = case
     if not len(res.log_events):
         pytest.skip("no events logged")
