@@ -108,26 +108,24 @@ def legged_twin(name: str, cells) -> str | None:
     return next((c for c, sc in scenarios.items() if c != name and legged(sc) and vehicle(sc) == want), None)
 
 
-def caveats(cells, frame=None) -> list[str]:
+def caveats(cells, frame) -> list[str]:
     """The report's section on P(upright) and impact energy: what the landing model assumes, the ground it was
     measured on (the slopes under the targets and where the bodies came to rest, from ``frame``: the trade
     table), and each concept's mass, added mass (fleet.physics.vehicles.bodies.added_mass_kg) and the share of
     its impact energy the added mass carries."""
     from fleet.physics.vehicles.bodies import added_mass_kg
 
-    first: dict[str, object] = {}
-    sea_of: dict[str, str] = {}
+    first: dict[str, tuple] = {}  # each concept's first cell: (its scenario, its sea)
     for c in cells:
-        first.setdefault(c.concept, c.cell.scenario)
-        sea_of.setdefault(c.concept, c.sea)
-    sc0 = next(iter(first.values()))
+        first.setdefault(c.concept, (c.cell.scenario, c.sea))
+    sc0 = next(iter(first.values()))[0]
     floor = sc0.ocean.seafloor
     ground = (f"a {floor.kind} seafloor of {floor.rms_height_m:g} m RMS height and {floor.correlation_length_m:g} m "
               f"correlation length (seed {floor.seed})" if floor.kind == "fractal" else f"a {floor.kind} seafloor")  # fmt: skip
-    row = {} if frame is None else {(r.concept, r.sea): r for r in frame.itertuples()}
-    slopes = [r for r in row.values() if math.isfinite(r.target_slope_median_deg)]
+    row = {(r.concept, r.sea): r for r in frame.itertuples()}
+    slopes = list(row.values())  # the slopes under the targets: 0 on a flat floor, never missing
     spread = sc0.deployment.targets.origin_spread_m
-    if slopes and max(r.row_placements for r in slopes) > 1:
+    if max(r.row_placements for r in slopes) > 1:
         where = (f"each trial placed the row elsewhere on it (`deployment.targets.origin_spread_m`: within "
                  f"+/- {spread:g} m east and north; {slopes[0].row_placements} placements per cell, the same ones "
                  "in every concept of a seed), and the slopes under the targets had a median of "
@@ -135,15 +133,12 @@ def caveats(cells, frame=None) -> list[str]:
                  f"{slopes[0].target_slope_p90_deg:.1f} degrees. It is the vehicle's on that kind of ground; its "
                  "Wilson interval counts bodies, and the bodies of one trial share the row's place, so it is "
                  "somewhat narrower than the uncertainty of the rate")  # fmt: skip
-    elif slopes:
+    else:
         where = (f"this trade's targets, the same spots in every trial (slopes under them: median "
                  f"{slopes[0].target_slope_median_deg:.1f}, 90th percentile {slopes[0].target_slope_p90_deg:.1f} "
                  "degrees): it is the vehicle's on those spots, and its Wilson interval counts bodies, not "
                  "independent patches of seafloor, so it is narrower than the uncertainty of the vehicle's rate "
                  "on other ground")  # fmt: skip
-    else:
-        where = ("this trade's targets: its Wilson interval counts bodies, not independent patches of seafloor, so "
-                 "it is narrower than the uncertainty of the vehicle's rate on other ground")  # fmt: skip
     lines = ["## What P(upright) and impact energy rest on", "",
              f"- **P(upright)** counts bodies at rest tilted at most {sc0.scoring.max_tilt_deg:g} degrees "
              "(`scoring.max_tilt_deg`) as the landing model computes the rest (fleet.physics.landing: how a body "
@@ -163,9 +158,9 @@ def caveats(cells, frame=None) -> list[str]:
              "| concept | body | mass (kg) | added mass axial / lateral (kg) | dive rate (m/s) | added mass's "
              "share of the vertical energy | slope at rest, median / 90th percentile (deg) |",
              "|---|---|---|---|---|---|---|"]  # fmt: skip
-    for name, sc in first.items():
-        r = row.get((name, sea_of[name]))
-        rest = "-" if r is None else f"{r.landing_slope_median_deg:.1f} / {r.landing_slope_p90_deg:.1f}"
+    for name, (sc, sea) in first.items():
+        r = row[(name, sea)]
+        rest = f"{r.landing_slope_median_deg:.1f} / {r.landing_slope_p90_deg:.1f}"
         for g in sc.fleet.values():
             ax, lat = added_mass_kg(g.body, sc.ocean.density_kg_per_m3)
             lines.append(f"| {name} | {g.body.kind} | {g.body.mass_kg:g} | {ax:.3g} / {lat:.3g} | "
