@@ -43,7 +43,7 @@ def _run_cells(name: str, out: Path, planned, workers: int, scheduler: str | Non
                              c.memory_limit(est.budget.bytes, c.pool_processes(workers, len(left), scheduler))), \
                 c.output_dir(out):  # fmt: skip
             with progress(name, quiet, unit="cells", estimate_s=est.cells_total_s, workers=workers,
-                          weight=_weights(est), chunk=_chunk(len(left), workers), overhead_s=est.overhead_s,
+                          costs=_costs(est, left), chunk=_chunk(len(left), workers), overhead_s=est.overhead_s,
                           tail_s=est.tail_s) as update:  # fmt: skip
                 return run(update)
     except InputError as err:
@@ -83,20 +83,10 @@ def _estimate_line(est, workers: int) -> str:
             f"{c.gib(est.budget.bytes)}")  # fmt: skip
 
 
-def _weights(est):
-    """Share of the pending work done after ``done`` of ``total`` cells finished (cells finish about in order)."""
-    import numpy as np
-
-    cum = np.concatenate([[0.0], np.cumsum(est.cell_s)])
-    reused = [None]
-
-    def weight(done: int, total: int) -> float:
-        if reused[0] is None:
-            reused[0] = total - (len(cum) - 1)
-        k = min(max(done - reused[0], 0), len(cum) - 1)
-        return float(cum[k] / cum[-1]) if cum[-1] > 0 else k / max(len(cum) - 1, 1)
-
-    return weight
+def _costs(est, pending) -> dict[str, float]:
+    """Each pending cell's estimated time by its key: the progress weighs the cells that finished, in whatever
+    order they do (a long cell early in the list finishes after the short ones behind it)."""
+    return {cell.key: s for cell, s in zip(pending, est.cell_s, strict=True)}
 
 
 def _chunk(pending: int, workers: int) -> int:
@@ -237,7 +227,7 @@ def reproduce(
                          c.memory_limit(est.budget.bytes, c.pool_processes(workers, len(left), None))), \
             c.output_dir(out):  # fmt: skip
         with progress("thesis grid", quiet, unit="cells", estimate_s=est.cells_total_s, workers=1,
-                      weight=_weights(est), compile_s=est.compile_s, overhead_s=est.overhead_s - est.compile_s,
+                      costs=_costs(est, left), compile_s=est.compile_s, overhead_s=est.overhead_s - est.compile_s,
                       tail_s=est.tail_s) as update:  # fmt: skip
             rows = rep.reproduce(trials=trials, gains=gain_list, seed=seed, workers=workers, progress=update,
                                  cell_dir=out / "cells")

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 
 #: Seconds between progress lines when stderr is not a terminal (piped, logged).
@@ -33,9 +33,11 @@ class Remaining:
     ``overhead_s``: time at the start that is not the units' (a study's worker
     processes starting and compiling, which this process does not see);
     ``tail_s``: what follows the last unit (the results, the files, a trade's
-    figures). ``weight(done, total)``: the share of the work the first
-    ``done`` units hold (default ``done / total``), for units of unequal cost.
-    ``chunk``: units a worker takes at a time.
+    figures). ``costs``: each unit's estimated cost by its key, for units of
+    unequal cost (a study's cells): the share done is then the cost of the
+    units reported finished (``keys`` of each call, in whatever order they
+    finish) over the whole, not ``done / total``. ``chunk``: units a worker
+    takes at a time (reported together when the chunk is done).
 
     Before any unit is done the estimate is all there is. In the first wave
     of units the rate measured from the running time (compiling and the
@@ -53,13 +55,16 @@ class Remaining:
     """
 
     def __init__(self, estimate_s: float | None, workers: int = 1, compiling: Callable[[], float] | None = None,
-                 weight: Callable[[int, int], float] | None = None, compile_s: float = 0.0, chunk: int = 1,
+                 costs: Mapping[str, float] | None = None, compile_s: float = 0.0, chunk: int = 1,
                  overhead_s: float = 0.0, tail_s: float = 0.0) -> None:  # fmt: skip
         self.estimate_s = estimate_s
         self.compile_s = compile_s
         self.workers = max(1, int(workers))
         self.compiling = compiling or (lambda: 0.0)
-        self.weight = weight
+        self.costs = dict(costs) if costs else None
+        self.whole = sum(self.costs.values()) if self.costs else 0.0
+        self.finished: set[str] = set()
+        self.finished_cost = 0.0
         self.chunk = max(1, int(chunk))
         self.overhead_s = overhead_s
         self.tail_s = tail_s
@@ -70,12 +75,17 @@ class Remaining:
     def share(self, done: int, total: int) -> float:
         if total <= 0:
             return 1.0
-        if self.weight is not None:
-            return min(max(self.weight(done, total), 0.0), 1.0)
+        if self.costs is not None and self.whole > 0.0:
+            return 1.0 if done >= total else min(self.finished_cost / self.whole, 1.0)
         return done / total
 
-    def __call__(self, done: int, total: int, now: float | None = None) -> float | None:
+    def __call__(self, done: int, total: int, now: float | None = None, keys: Iterable[str] = ()) -> float | None:
         now = time.monotonic() if now is None else now
+        if self.costs is not None:
+            for key in keys:
+                if key not in self.finished:
+                    self.finished.add(key)
+                    self.finished_cost += self.costs.get(key, 0.0)
         elapsed = now - self.began
         compiled = self.compiling() - self.compiled_at_start
         running = max(elapsed - compiled - min(elapsed, self.overhead_s), 1e-6)
@@ -131,9 +141,9 @@ def compile_notice(say: Callable[[str], None]) -> Iterator[None]:
 
 @contextmanager
 def progress(label: str, quiet: bool, unit: str = "trials", estimate_s: float | None = None, workers: int = 1,
-             weight: Callable[[int, int], float] | None = None, compile_s: float = 0.0, chunk: int = 1,
+             costs: Mapping[str, float] | None = None, compile_s: float = 0.0, chunk: int = 1,
              overhead_s: float = 0.0, tail_s: float = 0.0) -> Iterator:  # fmt: skip
-    """A progress callback ``update(done, total)``: a rich bar on a terminal, lines when piped, nothing with quiet.
+    """A progress callback ``update(done, total, keys=())`` (``keys``: the units just finished, for ``costs``): a rich bar on a terminal, lines when piped, nothing with quiet.
 
     Whatever the mode (quiet included, which prints nothing else), the compile
     notice is printed when a kernel is compiled: the one wait a user cannot
@@ -141,7 +151,7 @@ def progress(label: str, quiet: bool, unit: str = "trials", estimate_s: float | 
     """
     from fleet.engine.compiling import watch
 
-    left = Remaining(estimate_s, workers, watch().compiling_s, weight, compile_s, chunk, overhead_s, tail_s)
+    left = Remaining(estimate_s, workers, watch().compiling_s, costs, compile_s, chunk, overhead_s, tail_s)
     if quiet:
         with compile_notice(_echo):
             yield None
@@ -166,9 +176,10 @@ def _piped(label: str, unit: str, left: Remaining) -> Iterator:
     """Progress as a line every PIPED_PROGRESS_S seconds (and at the end), for logs and pipes."""
     last = [time.monotonic()]
 
-    def line(done: int, total: int) -> None:
+    def line(done: int, total: int, keys: Iterable[str] = ()) -> None:
         now = time.monotonic()
-        rest = left(done, total, now) if done < total else None  # at every unit: the rate's first point
+        rest = left(done, total, now, keys)  # at every report: the rate's first point, the units' costs
+        rest = rest if done < total else None
         if done >= total or now - last[0] >= PIPED_PROGRESS_S or done == 0:
             last[0] = now
             tail = f", about {seconds_text(rest)} left" if rest is not None else ""
@@ -194,10 +205,10 @@ def _bar(label: str, unit: str, left: Remaining) -> Iterator:
                   console=Console(stderr=True), transient=True) as bar:  # fmt: skip
         task = bar.add_task(f"{label} ({unit})", total=None)
 
-        def update(done: int, total: int) -> None:
+        def update(done: int, total: int, keys: Iterable[str] = ()) -> None:
             state.update(done=done, total=total)
-            if total and done < total:
-                left(done, total)  # at every unit: the rate's first point
+            if total:
+                left(done, total, keys=keys)  # at every report: the rate's first point, the units' costs
             bar.update(task, completed=done, total=total)
 
         with compile_notice(lambda text: bar.console.print(text)):

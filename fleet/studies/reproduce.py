@@ -19,13 +19,16 @@ from __future__ import annotations
 import csv
 import io
 import math
-from collections.abc import Callable
 from importlib.resources import files
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from fleet.engine import constants as C
 from fleet.metrics.scoring import sample_sigma_band
 from fleet.scenario import Scenario, validate_data
+
+if TYPE_CHECKING:
+    from fleet.studies.sweep import CellProgress
 
 SIGMA_ALPHA_DEG = (0.0, 0.4, 0.8, 1.2, 1.6)
 SIGMA_W_MPS = (0.0, 0.10, 0.15, 0.20, 0.25)
@@ -175,7 +178,7 @@ def reproduce(
     gains: list[float] | None = None,
     seed: int = 1,
     workers: int | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    progress: CellProgress | None = None,
     cell_dir: Path | None = None,
     scheduler: str | None = None,
 ) -> list[dict]:

@@ -268,7 +268,7 @@ def run_sweep(
     out_dir: str | Path,
     workers: int = 1,
     scheduler: str | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    progress: CellProgress | None = None,
 ) -> Path:
     """Run (or resume) every cell; write ``out_dir/results.parquet``; return its path."""
     out = Path(out_dir)
@@ -277,40 +277,62 @@ def run_sweep(
     return _write_table(sweep, cells, summaries, out / "results.parquet")
 
 
+#: a study's progress callback: ``(done, total)`` or ``(done, total, keys)`` (the cells just finished)
+CellProgress = Callable[..., None]
+
+
+def _with_keys(progress: CellProgress) -> Callable[[int, int, tuple], None]:
+    """``progress`` called as ``(done, total, keys)``: a callback of ``(done, total)`` alone is given those two."""
+    import inspect
+
+    try:
+        inspect.signature(progress).bind(0, 0, ())
+    except TypeError:
+        return lambda done, total, keys: progress(done, total)
+    except ValueError:  # no signature to read (a builtin): as documented
+        pass
+    return progress
+
+
 def run_cells(cells: list[Cell], cell_dir: Path, workers: int = 1, scheduler: str | None = None,
-              progress: Callable[[int, int], None] | None = None, sample: int = 0) -> list[dict]:  # fmt: skip
+              progress: CellProgress | None = None, sample: int = 0) -> list[dict]:  # fmt: skip
     """Run the cells whose ``cell_dir/<id>.json`` is missing (each written atomically as it finishes);
-    return every cell's summary, in order. Shared by sweeps and trades."""
+    return every cell's summary, in order. Shared by sweeps and trades.
+
+    ``progress(done, total, keys)`` is called once before any cell runs (the cells finished already, no keys)
+    and then once per chunk a worker finishes, with the keys of the chunk's cells: cells finish out of order
+    and a chunk's cells at once, so an estimate that weighs cells by their cost (fleet.io.terminal.Remaining)
+    needs which, not only how many."""
     from fleet.metrics.results import write_json
 
+    progress = None if progress is None else _with_keys(progress)
     cell_dir.mkdir(parents=True, exist_ok=True)
     pending = pending_cells(cells, cell_dir)
     done = len(cells) - len(pending)
     if progress is not None:
-        progress(done, len(cells))
+        progress(done, len(cells), ())
 
-    def save(key: str, summary: dict) -> None:
+    def save(results: list[tuple[str, dict]]) -> None:
         nonlocal done
-        write_json(cell_dir / f"{key}.json", summary)
-        done += 1
+        for key, summary in results:
+            write_json(cell_dir / f"{key}.json", summary)
+            done += 1
         if progress is not None:
-            progress(done, len(cells))
+            progress(done, len(cells), tuple(key for key, _ in results))
 
     items = [(c.key, c.scenario.model_dump(mode="json"), sample) for c in pending]
     if pending:
         with executor_for(scheduler, workers) as pool:
             if pool is None:
                 for item in items:
-                    for key, summary in _run_chunk([item]):
-                        save(key, summary)
+                    save(_run_chunk([item]))
             else:
                 size = max(1, min(32, len(items) // (max(workers, 1) * 8)))
                 chunks = [items[i : i + size] for i in range(0, len(items), size)]
                 futures = [pool.submit(_run_chunk, ch) for ch in chunks]
                 try:
                     for fut in as_completed(futures):
-                        for key, summary in fut.result():
-                            save(key, summary)
+                        save(fut.result())
                 except BaseException:  # Ctrl-C: what is queued does not start (Dask's futures as the pool's)
                     for fut in futures:
                         fut.cancel()

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,7 +28,7 @@ from fleet.scenario import Scenario, validate_data
 from fleet.scenario.compose import Composed, _absolute_files, named_file, overlay, read_composed
 from fleet.scenario.trade_schema import Trade
 from fleet.scenario.yamlio import InputError, apply_overrides, locate, read_yaml
-from fleet.studies.sweep import Cell, cell_key, run_cells
+from fleet.studies.sweep import Cell, CellProgress, cell_key, run_cells
 from fleet.studies.trade_explain import caveats, explain_flip, figures_of, legged_twin
 
 #: The sea's current replaces the concept's whole current block (kinds that are not the sea's must not leak in).
@@ -114,7 +113,7 @@ def _read(trade_path: Path, name: str, loc: tuple, lines: dict, sea: bool = Fals
 
 
 def run_trade(trade: Trade, path: str | Path, out_dir: str | Path, workers: int = 1, scheduler: str | None = None,
-              progress: Callable[[int, int], None] | None = None, lead: list[str] = ()) -> dict[str, Path]:  # fmt: skip
+              progress: CellProgress | None = None, lead: list[str] = ()) -> dict[str, Path]:  # fmt: skip
     """Run (or resume) every cell; write the table, the report (``lead``: its first section, the robustness of
     :mod:`fleet.studies.worlds`) and the figures; return their paths."""
     out = Path(out_dir)

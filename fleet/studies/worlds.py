@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +33,7 @@ from fleet.scenario import Scenario, validate_data
 from fleet.scenario.robust_schema import Uncertain
 from fleet.scenario.trade_schema import Trade
 from fleet.scenario.yamlio import InputError, locate, read_yaml
-from fleet.studies.sweep import Cell, cell_key, run_cells
+from fleet.studies.sweep import Cell, CellProgress, cell_key, run_cells
 from fleet.studies.trade import TradeCell
 
 #: Tags of the trade's seed for the worlds' design and for each world's own seed (fixed forever: changing one
@@ -199,7 +198,7 @@ def build_world_cells(trade: Trade, path: str | Path, nominal: list[TradeCell], 
 
 
 def run_worlds(cells: list[TradeCell], out: Path, workers: int = 1, scheduler: str | None = None,
-               progress: Callable[[int, int], None] | None = None) -> list[dict]:  # fmt: skip
+               progress: CellProgress | None = None) -> list[dict]:  # fmt: skip
     """Run (or resume) the world cells in ``out/cells``; every cell's summary, in order."""
     return run_cells([c.cell for c in cells], out / "cells", workers, scheduler, progress)
 
@@ -288,7 +287,7 @@ def _write(path: Path, write) -> None:
 
 def run_robust_trade(trade: Trade, path: str | Path, out_dir: str | Path, worlds: int | None = None,
                      workers: int = 1, scheduler: str | None = None,
-                     progress: Callable[[int, int], None] | None = None) -> dict[str, Path]:  # fmt: skip
+                     progress: CellProgress | None = None) -> dict[str, Path]:  # fmt: skip
     """The trade with its worlds (``worlds``: the file's ``worlds`` when None; 0: the nominal trade alone):
     robustness.parquet, robustness.md and the figures, then the nominal trade whose report leads with the
     robustness. Returns every path written."""
@@ -304,7 +303,7 @@ def run_robust_trade(trade: Trade, path: str | Path, out_dir: str | Path, worlds
     tolerances = requirements(trade, nominal)
     u, cells = build_world_cells(trade, path, nominal, n, tolerances)
     total = len(cells) + len(nominal)
-    step = None if progress is None else (lambda done, _: progress(done, total))
+    step = None if progress is None else (lambda done, _, keys=(): progress(done, total, keys))
     summaries = run_worlds(cells, out, workers, scheduler, step)
     frame = world_table(trade, u, cells, summaries, tolerances)
     paths = {"robustness": out / "robustness.parquet", "robustness_report": out / "robustness.md"}
@@ -316,7 +315,7 @@ def run_robust_trade(trade: Trade, path: str | Path, out_dir: str | Path, worlds
     text = robust_report.robustness_md(trade, decisions, values, n, names)
     _write(paths["robustness_report"], lambda p: p.write_text(text))
     lead = robust_report.lead_section(trade, decisions, n, names)
-    step = None if progress is None else (lambda done, _: progress(len(cells) + done, total))
+    step = None if progress is None else (lambda done, _, keys=(): progress(len(cells) + done, total, keys))
     paths.update(run_trade(trade, path, out, workers, scheduler, step, lead=lead))
     paths.update(figures)
     return paths

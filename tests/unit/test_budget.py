@@ -154,3 +154,25 @@ def test_an_overhead_estimated_longer_than_it_was_does_not_make_the_first_wave_s
     prior = 100.0 - 0.0 + 6.0  # none of the estimate's running time spent, as the overhead's estimate has it
     assert left(1, 10, now=t0 + 30.0) == pytest.approx(0.25 * measured + 0.75 * prior)
     assert left(2, 10, now=t0 + 30.0) == pytest.approx(0.5 * measured + 0.5 * prior)  # the wave done
+
+
+def test_progress_weighs_the_cells_that_finished_not_the_first_in_the_list():
+    """A study's cells cost unequally and finish out of order (a long cell early in the list after the short
+    ones behind it, a chunk's cells at once): the share done is the cost of the keys reported, each once. On a
+    synthetic clock, 2 workers: a (30 s) and b (10 s) start together, c (10 s) follows b, d (10 s) follows c."""
+    from fleet.io.terminal import Remaining
+
+    left = Remaining(estimate_s=None, workers=2, costs={"a": 30.0, "b": 10.0, "c": 10.0, "d": 10.0})
+    t0 = left.began
+    left(1, 4, now=t0 + 10.0, keys=("b",))
+    assert left.share(1, 4) == pytest.approx(10 / 60)  # by count in the list's order: a's 30 of 60
+    left(2, 4, now=t0 + 20.0, keys=("c",))
+    left(2, 4, now=t0 + 21.0, keys=("c",))  # reported again: counted once
+    assert left.share(2, 4) == pytest.approx(20 / 60)
+    # past the first wave (2 units): the rate since the first report, b's 10 s of work in each 10 s, the
+    # other in flight half-way through an average unit (10 s of 60 more seen): 40 s of work seen by 30 s
+    rest = left(3, 4, now=t0 + 30.0, keys=("a",))
+    assert left.share(3, 4) == pytest.approx(50 / 60)
+    seen, seen1 = 50 / 60 + 0.5 * (50 / 60) / 3, 2 * (10 / 60)
+    assert rest == pytest.approx(20.0 * (1 - seen) / (seen - seen1))
+    assert left(4, 4, now=t0 + 30.0, keys=("d",)) == 0.0

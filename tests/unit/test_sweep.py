@@ -73,9 +73,19 @@ def test_set_overrides_sweep_fields(tmp_path):
 def test_same_results_on_1_and_2_workers_and_dask(tmp_path):
     p = _sweep_file(tmp_path, 50, "[1, 4]", "[0.05, 0.1, 0.2]")
     sw = load_sweep(p)
-    one = pd.read_parquet(run_sweep(sw, p, tmp_path / "w1", workers=1))
-    two = pd.read_parquet(run_sweep(sw, p, tmp_path / "w2", workers=2))
+    counts, calls = [], []
+    one = pd.read_parquet(run_sweep(sw, p, tmp_path / "w1", workers=1,
+                                    progress=lambda done, total: counts.append((done, total))))  # fmt: skip
+    two = pd.read_parquet(run_sweep(sw, p, tmp_path / "w2", workers=2,
+                                    progress=lambda done, total, keys: calls.append((done, total, keys))))  # fmt: skip
     pd.testing.assert_frame_equal(one, two, check_exact=True)
+    # a callback of (done, total) is given those; one of three also the keys of the cells each report finished
+    # (6 cells on 2 workers: chunks of 1), every cell's once, whatever order they finish in
+    assert counts == [(k, 6) for k in range(7)]
+    assert [(d, t) for d, t, _ in calls] == [(k, 6) for k in range(7)] and calls[0][2] == ()
+    keys = [k for _, _, ks in calls for k in ks]
+    assert all(len(ks) == 1 for _, _, ks in calls[1:])
+    assert sorted(keys) == sorted(c.key for c in build_cells(sw, p))
     assert one["sigma_x_m"].nunique() == len(one)  # cells really differ
     pytest.importorskip("dask.distributed")
     dask = pd.read_parquet(run_sweep(sw, p, tmp_path / "dask", workers=2, scheduler="local-dask"))
