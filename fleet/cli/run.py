@@ -56,6 +56,10 @@ def run(
     """Run a scenario's Monte Carlo trials; write summary.json, landings.parquet and scenario.json."""
     from fleet.api import simulate
 
+    if not dry_run:  # a helper's imports beside this setup, if the step must be compiled (fleet.engine.precompile)
+        from fleet.engine.precompile import prepare
+
+        prepare()
     path = c.require_kind(scenario, "scenario")
     try:
         sc = c.load(path, set_)
@@ -125,6 +129,10 @@ def evaluate(
     from fleet.api import evaluate as run_policy
     from fleet.guidance.policies import resolve_policy
 
+    if not dry_run:
+        from fleet.engine.precompile import prepare
+
+        prepare()
     path = c.require_kind(scenario, "scenario")
     try:
         sc = c.load(path, set_)

@@ -390,12 +390,15 @@ def others_running() -> float:
         load = max(os.getloadavg()[0] - 0.2, 0.0)  # this process is starting: hardly in the average yet
     except (OSError, AttributeError):
         load = 0.0
+    from fleet.engine.precompile import live
+
+    helpers = live()  # this process's compile helper is not another's load: it stops when the run starts
     seen = []
     for _ in range(LOAD_SAMPLES):
         n = _runnable()
         if n is None:
             break
-        seen.append(n - 1)
+        seen.append(n - 1 - helpers)
         time.sleep(LOAD_SAMPLE_S)
     value = 0.2 * load + 0.8 * max(float(np.median(seen)), 0.0) if seen else load
     _OTHERS[:] = [now, value]
@@ -470,10 +473,13 @@ def estimate(scenario: Scenario, trials: int | None = None, workers: int | None 
     w = work(scenario)
     parallel = cores(workers, max(1, math.ceil(trials / C.BLOCK_TRIALS)))
     one = min(parallel, 1.0)  # compiling and loading run on one core
+    from fleet.engine.precompile import will_help
+
+    helped = will_help(scenario)  # a compile helper takes its share on another core
     if cached is None and check_cache:
-        compile_cpu, cached = to_compile(scenario, w.features, helpers_compiled())
+        compile_cpu, cached = to_compile(scenario, w.features, helpers_compiled(), helped)
     else:
-        compile_cpu = 0.0 if cached else compile_seconds(w.features)
+        compile_cpu = 0.0 if cached else compile_seconds(w.features, helped=helped)
     compile_s = compile_cpu / one
     parts_s = run_seconds(scenario, trials, w, parallel, logged)
     parts_s["compile"] = compile_s if not cached else LOAD_S / one

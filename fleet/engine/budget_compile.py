@@ -26,8 +26,9 @@ COMPILE_OWN_FEATURE_S = 0.3
 HELPERS_S = {"base": 1.9, "channel": 2.9, "terrain": 1.0, "ou": 0.2, "profile": 0.1, "bodies": 2.2,
              "dynamic": 3.4, "commands": 2.0, "tracking": 1.4, "faults": 0.6}  # fmt: skip
 #: a helper of each feature whose cache file tells that the feature's helpers were compiled
-HELPER_FILES = {"base": "kernel.move_vehicle__compiled", "channel": "channel.deliver_fixes__compiled",
-                "terrain": "landing.descend__compiled", "ou": "currents.move_water__compiled",
+#: (numba names a cache file by the function's module file: a package's functions under ``__init__``)
+HELPER_FILES = {"base": "kernel.move_vehicle__compiled", "channel": "events.deliver_fixes__compiled",
+                "terrain": "__init__.descend__compiled", "ou": "currents.move_water__compiled",
                 "profile": "currents._profile_part__compiled", "bodies": "broad.detect_contacts__compiled",
                 "dynamic": "dynamic.integrate__compiled", "commands": "policies._kalman_act",
                 "tracking": "policies._kalman_update__compiled",
@@ -39,23 +40,38 @@ HELPER_FILES = {"base": "kernel.move_vehicle__compiled", "channel": "channel.del
 PYTHON_SIDE = ("tracking", "commands")
 
 
-def to_compile(scenario: Scenario, feats: tuple[str, ...], compiled: set[str]) -> tuple[float, bool | None]:
+#: the features whose helpers a compile helper process compiles beside the rest (fleet.engine.precompile:
+#: the channel's deliver_fixes, the broad phase's detect_contacts), and its start before it can: importing the
+#: kernel's modules (0.51 s, `python -c "import fleet.engine.kernel"`)
+HELPED = ("channel", "bodies")
+HELPER_START_S = 0.5
+
+
+def to_compile(scenario: Scenario, feats: tuple[str, ...], compiled: set[str],
+               helped: bool = False) -> tuple[float, bool | None]:  # fmt: skip
     """(seconds of one core to compile what a run of ``scenario`` needs and the cache lacks, whether its kernel
     is cached): the kernel (:func:`kernel_cached`) with its helpers not in ``compiled``, and the functions it
-    calls from Python (:data:`PYTHON_SIDE`) that are not."""
+    calls from Python (:data:`PYTHON_SIDE`) that are not; ``helped``: a compile helper takes its share."""
     cached = kernel_cached(scenario)
     if cached is not True:
-        return compile_seconds(feats, compiled), cached
+        return compile_seconds(feats, compiled, helped), cached
     missing = [f for f in PYTHON_SIDE if f in feats and f not in compiled]
     return sum(HELPERS_S[f] for f in missing), not missing
 
 
-def compile_seconds(feats: tuple[str, ...], compiled: set[str] | None = None) -> float:
-    """Seconds (one core) to compile a kernel with these features that is not cached: its own part, and the
-    helpers of each feature not in ``compiled`` (default: none are, an empty cache)."""
+def compile_seconds(feats: tuple[str, ...], compiled: set[str] | None = None, helped: bool = False) -> float:
+    """Seconds to compile a kernel with these features that is not cached: its own part, and the helpers of
+    each feature not in ``compiled`` (default: none are, an empty cache), on one core; ``helped``: with a
+    compile helper process (fleet.engine.precompile) taking the :data:`HELPED` features' helpers on another,
+    the longer of the two shares."""
     compiled = compiled or set()
     own = COMPILE_OWN_S + COMPILE_OWN_FEATURE_S * len(feats)
-    return own + sum(HELPERS_S.get(f, 0.0) for f in ("base", *feats) if f not in compiled)
+    parts = {f: HELPERS_S.get(f, 0.0) for f in ("base", *feats) if f not in compiled}
+    total = own + sum(parts.values())
+    side = sum(parts.get(f, 0.0) for f in HELPED)
+    if not helped or side == 0.0:
+        return total
+    return max(total - side, side + HELPER_START_S)
 
 
 def helpers_compiled(where=None) -> set[str]:
@@ -75,26 +91,32 @@ def kernel_cached(scenario: Scenario) -> bool | None:
 
     Builds the first block's arguments as :func:`fleet.engine.loop.rollout`
     passes them (one trial: the types do not depend on the count) and looks
-    their signature up in the index of the kernel's cache file, without
-    loading or compiling anything.
+    their signature up (:func:`step_cached`), without loading or compiling anything.
     """
     try:
         from fleet.engine import loop
-        from fleet.engine.draws import as_rows, take
-        from fleet.engine.kernel import advance
-        from fleet.physics.contact import Candidates
+        from fleet.engine.precompile import step_args
 
-        params = loop.build_params(_small(scenario))
-        streams = loop.Streams.for_block(params.seed, 0)
-        state = loop.initial_state(params, 1, streams)
-        cand = Candidates.empty(1, params.vehicles)
+        params = loop.build_params(_small(scenario), types_only=True)
         commands = np.zeros((1, params.vehicles, 2)) if (params.commanded.any() or _cameras(scenario)) else None
-        args = (0, 1, params.kernel, state.kernel, cand, as_rows(take(streams)), commands, False)
+        return step_cached((0, 1, *step_args(params), commands, False))
+    except Exception:  # an argument could not be built: say so, do not guess
+        return None
+
+
+def step_cached(args: tuple) -> bool | None:
+    """Whether the step (:func:`fleet.engine.kernel.advance`) for these arguments is compiled in this process
+    or in numba's cache index (None: cannot tell), without loading or compiling anything."""
+    try:
+        from fleet.engine.kernel import advance
+
         sig = tuple(advance.typeof_pyval(a) for a in args)
+        if sig in advance.overloads:
+            return True
         cache = advance._cache
         key = cache._index_key(sig, advance.targetctx.codegen())
         return key in cache._cache_file._load_index()
-    except Exception:  # numba's internals moved, or an argument could not be built: say so, do not guess
+    except Exception:  # numba's internals moved: say so, do not guess
         return None
 
 

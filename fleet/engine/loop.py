@@ -26,6 +26,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 
 from fleet.engine import constants as C
+from fleet.engine import precompile
 from fleet.engine.attempts import fly_retries, landed_error
 from fleet.engine.commands import Commands, check_kinds
 from fleet.engine.draws import KernelStreams, as_rows, give, take
@@ -480,6 +481,7 @@ def run(scenario: Scenario, trials: int | None = None, seed: int | None = None, 
     trials = scenario.trials if trials is None else int(trials)
     if trials < 1:
         raise ValueError("trials must be at least 1")
+    helper = precompile.ahead(scenario, seed)  # a step that must be compiled: now, a second core helping
     params = build_params(scenario, seed)
     if policy is None:
         _require_no_external(params)
@@ -514,11 +516,16 @@ def run(scenario: Scenario, trials: int | None = None, seed: int | None = None, 
         else:
             outcomes = (f.result() for f in as_completed([pool.submit(one, it) for it in plan]))
         for b, st in outcomes:
+            if helper is not None:  # the step is compiled: the core is the blocks' again
+                helper.stop()
+                helper = None
             results[b] = st
             finished += st.trials
             if progress is not None:
                 progress(finished, trials)
     except BaseException:  # Ctrl-C or an error: queued blocks do not start, running ones are not waited for
+        if helper is not None:
+            helper.stop()
         if own:
             pool.shutdown(wait=False, cancel_futures=True)
         raise

@@ -302,8 +302,11 @@ def _channel(scenario: Scenario, plan):
     return usbl, channel_params(scenario, usbl, timeout, inflight_capacity(far / c, shortest))
 
 
-def build_params(scenario: Scenario, seed: int | None = None) -> Params:
-    """The kernel's records and the run's Python-side numbers for ``scenario``."""
+def build_params(scenario: Scenario, seed: int | None = None, types_only: bool = False) -> Params:
+    """The kernel's records and the run's Python-side numbers for ``scenario``.
+
+    ``types_only``: records of the types the run's are, for compiling (the eigenray tables not traced:
+    :func:`fleet.physics.acoustics.rays.build_rays`); not to be run."""
     plan = build_plan(scenario)
     usbl, chan = _channel(scenario, plan)
     current = scenario.ocean.current
@@ -338,7 +341,7 @@ def build_params(scenario: Scenario, seed: int | None = None) -> Params:
         previous=True if (chan is not None or bodies is not None) else None,
         faults=fault_record(scenario),
         nav=error_record(scenario),
-        rays=None if chan is None else build_rays(scenario, reach_m(scenario, plan)),
+        rays=None if chan is None else build_rays(scenario, reach_m(scenario, plan), types_only),
         dynamic=dynamic_record(scenario),
         sea=sea_record(scenario),
         calibration=calibration_record(scenario),

@@ -183,19 +183,21 @@ def _run_chunk(items: list[tuple[str, dict, int]]) -> list[tuple[str, dict]]:
     (east, north) of the first kept landings in trial order, for plots.
     """
     from fleet import engine
+    from fleet.engine import precompile
     from fleet.metrics.results import Results
 
     out = []
-    for key, data, sample in items:
-        sc = Scenario.model_validate(data)
-        params, state = engine.run(sc, workers=1)
-        res = Results(sc, params, state, sc.seed)
-        summary = dict(res.summary)
-        if sample:
-            land = res.landings
-            land = land[land["landed"] & land["kept"]].head(sample)
-            summary["landing_sample_m"] = land[["error_x_m", "error_y_m"]].to_numpy().round(3).tolist()
-        out.append((key, summary))
+    with precompile.off():  # no compile helper: the other cores run the other workers
+        for key, data, sample in items:
+            sc = Scenario.model_validate(data)
+            params, state = engine.run(sc, workers=1)
+            res = Results(sc, params, state, sc.seed)
+            summary = dict(res.summary)
+            if sample:
+                land = res.landings
+                land = land[land["landed"] & land["kept"]].head(sample)
+                summary["landing_sample_m"] = land[["error_x_m", "error_y_m"]].to_numpy().round(3).tolist()
+            out.append((key, summary))
     return out
 
 

@@ -66,11 +66,17 @@ def profile_arrays(scenario) -> tuple[np.ndarray, np.ndarray] | None:
     return z, np.asarray(munk_profile(z, p.axis_depth_m, p.scale_depth_m, p.axis_speed_mps, p.epsilon), float)
 
 
-def build_rays(scenario, reach_m: float) -> Rays | None:
-    """The scenario's eigenray tables out to ``reach_m`` horizontally and 1.1 x the water depth, or None."""
+def build_rays(scenario, reach_m: float, types_only: bool = False) -> Rays | None:
+    """The scenario's eigenray tables out to ``reach_m`` horizontally and 1.1 x the water depth, or None.
+
+    ``types_only``: a record of the same types with 2 x 2 tables of zeros, not traced (what compiling the
+    step needs, fleet.engine.precompile)."""
     prof = profile_arrays(scenario)
     if prof is None:
         return None
+    flag = 1.0 if scenario.navigation.ray_bending_correction else 0.0
+    if types_only:
+        return Rays(1.0, 1.0, np.zeros((2, 2)), np.zeros((2, 2)), flag)
     from fleet.physics.acoustics.propagation import eigenray
 
     c = scenario.ocean.sound_speed_mps
@@ -93,8 +99,7 @@ def build_rays(scenario, reach_m: float) -> Rays | None:
             elif bad.any():
                 good = np.flatnonzero(~bad)
                 row[bad] = np.interp(np.flatnonzero(bad), good, row[good])
-    return Rays(float(z[1] - z[0]), float(r[1] - r[0]), np.ascontiguousarray(dt), np.ascontiguousarray(da),
-                1.0 if scenario.navigation.ray_bending_correction else 0.0)  # fmt: skip
+    return Rays(float(z[1] - z[0]), float(r[1] - r[0]), np.ascontiguousarray(dt), np.ascontiguousarray(da), flag)
 
 
 @compiled

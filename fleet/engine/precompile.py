@@ -1,0 +1,254 @@
+"""A second core's help with a first run: a helper process compiles part of the kernel's call tree into the
+shared cache while this process compiles the rest.
+
+numba compiles a kernel's callees one after another, as its type inference
+reaches each call, in one process. fleet's helpers are compiled and cached
+each on its own (:func:`fleet.engine.jit.compiled`), and a callee's cache is
+looked up when a caller's typing reaches it, so a second process that
+compiles some callees first, for the same argument types, takes them off
+this one's path: they are loaded when the kernel's typing gets to them.
+The step (:func:`fleet.engine.kernel.advance`) types, in order, the ship,
+``move_vehicles`` (about 5 s of one core from an empty cache), the channel's
+``deliver_fixes`` (3.4 s) and the broad phase's ``detect_contacts`` (1.4 s)
+(numba's compile events on concepts/01_tracking, 03_simultaneous and
+08_glider_kalman_legs); the helper types a probe (:func:`type_probe`) that
+calls the last two as the step does, with the step's own argument types, so they are
+compiled (and cached) while this process compiles ``move_vehicles``. Only the
+probe's typing runs in the helper (its callees are compiled and cached as
+typing reaches them; the probe itself is never lowered). For a scenario with
+a sound-speed profile the helper then compiles the eigenray solver (1.6-1.8 s),
+which the records' tables need: this process compiles the step first, for
+records of the scenario's types without the tables
+(:func:`fleet.engine.params.build_params` ``types_only``), and traces the
+tables after it, with the solver loaded from the cache. The machine code is
+the same either way (the same IR through the same LLVM passes): results do
+not depend on whether a helper ran (tests/unit/test_precompile.py).
+
+The helper runs when the step must be compiled, numba's cache is written to
+disk (it is the only way the two processes share code), the scenario has a
+channel or bodies to check (else the probe's callees are empty), and the
+machine has a second core; ``FLEET_COMPILE_HELPER=0`` turns it off.
+:func:`prepare` starts it early (``fleet run`` does, before it validates the
+scenario), so that its imports overlap this process's setup; the engine
+compiles the step ahead of the first block (:func:`ahead`), handing the
+helper the step's arguments, and stops it when the first block is done
+(:meth:`Helper.stop`). A helper that fails, or that the kernel
+overtakes, costs nothing but its core: the kernel compiles what the cache
+does not hold.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import subprocess
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import numpy as np
+
+#: the environment variable that turns the helper off ("0")
+SWITCH = "FLEET_COMPILE_HELPER"
+
+
+_off: list[bool] = []  # set while a study's worker runs its cells (its siblings have the other cores)
+
+
+def enabled() -> bool:
+    """Whether a helper may run here: not switched off (:data:`SWITCH`, :func:`off`), and a second core."""
+    return not _off and os.environ.get(SWITCH, "1") != "0" and (os.cpu_count() or 1) > 1
+
+
+@contextmanager
+def off() -> Iterator[None]:
+    """No helper inside the block (a study's worker: the other cores run the other workers)."""
+    _off.append(True)
+    try:
+        yield
+    finally:
+        _off.pop()
+
+
+class Helper:
+    """A helper process: started at once (its imports), given the step's arguments once, stopped when done."""
+
+    def __init__(self) -> None:
+        self.proc = subprocess.Popen([sys.executable, "-m", "fleet.engine.precompile"], stdin=subprocess.PIPE,
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+        _live.append(self)
+
+    def give(self, args: tuple) -> None:
+        """Send the step's arguments of one trial (:func:`step_args`); the helper starts compiling."""
+        try:
+            pickle.dump(args, self.proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
+            self.proc.stdin.close()
+        except (OSError, ValueError):  # the helper is gone: the kernel compiles everything itself
+            self.stop()
+
+    def stop(self) -> None:
+        """End the helper if it is still running (what it cached stays: numba writes each file whole)."""
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait()
+        if self in _live:
+            _live.remove(self)
+        if self.proc.stdin is not None and not self.proc.stdin.closed:
+            try:
+                self.proc.stdin.close()
+            except OSError:
+                pass
+
+
+_prepared: list[Helper] = []
+_live: list[Helper] = []
+
+
+def live() -> int:
+    """This process's helpers still running (a machine's load they are not: :func:`fleet.engine.budget.cores`)."""
+    return sum(h.proc.poll() is None for h in _live)
+
+
+def will_help(scenario) -> bool:
+    """Whether a first run of ``scenario`` here would have a helper, were its step not cached (the estimate's
+    compile time, fleet.engine.budget_compile.compile_seconds)."""
+    return enabled() and _may_help(scenario)
+
+
+def prepare() -> None:
+    """Start a helper now, for the next :func:`ahead` of this process (stopped at exit if none uses it)."""
+    if enabled() and not _prepared:
+        import atexit
+
+        _prepared.append(Helper())
+        atexit.register(_drop)
+
+
+def _drop() -> None:
+    while _prepared:
+        _prepared.pop().stop()
+
+
+def step_args(params) -> tuple:
+    """The step's record arguments for one trial as :func:`fleet.engine.loop.rollout` passes them
+    (``(p, s, cand, streams)``): their types are those of every block of the scenario (they do not depend on
+    the counts)."""
+    from fleet.engine import loop
+    from fleet.engine.draws import as_rows, take
+    from fleet.physics.contact import Candidates
+
+    streams = loop.Streams.for_block(params.seed, 0)
+    state = loop.initial_state(params, 1, streams)
+    return (params.kernel, state.kernel, Candidates.empty(1, params.vehicles), as_rows(take(streams)))
+
+
+def ahead(scenario, seed: int | None = None) -> Helper | None:
+    """Compile the scenario's step now if it is not cached, with a helper compiling its later callees (and the
+    eigenray solver, for a scenario with a sound-speed profile) beside it; the helper, or None when none runs
+    (see the module docstring). The caller builds the real records afterwards and stops the helper
+    (:meth:`Helper.stop`).
+
+    The step is compiled for records of the scenario's types (:func:`fleet.engine.params.build_params` with
+    ``types_only``: no eigenray tables, which need the solver the helper is compiling), the types every block
+    passes (the machine code depends on nothing else)."""
+    from fleet.engine.budget_compile import step_cached
+    from fleet.engine.kernel import advance
+    from fleet.engine.params import build_params
+
+    if not enabled() or not _may_help(scenario) or _seen(scenario):
+        _drop()
+        return None
+    typed = build_params(scenario, seed, types_only=True)
+    if typed.kernel.channel is None and typed.kernel.bodies is None:  # the probe's callees are empty
+        _drop()
+        return None
+    args = step_args(typed)
+    full = (0, 1, *args, np.zeros((1, typed.vehicles, 2)) if typed.commanded.any() else None, False)
+    if step_cached(full) is not False:  # cached, compiled in this process already, or cannot tell
+        _drop()
+        return None
+    helper = _prepared.pop() if _prepared else Helper()
+    helper.give(args)
+    try:
+        advance.compile(tuple(advance.typeof_pyval(a) for a in full))
+    except BaseException:
+        helper.stop()
+        raise
+    return helper
+
+
+_kinds: set[tuple] = set()
+
+
+def _seen(scenario) -> bool:
+    """Whether a scenario of this kind (fleet.engine.budget_cells.kind_of) came here before in this process
+    (its step is compiled or loaded: no need to build its records twice to find out)."""
+    from fleet.engine.budget_cells import kind_of
+
+    key = kind_of(scenario)
+    if key in _kinds:
+        return True
+    _kinds.add(key)
+    return False
+
+
+def _may_help(scenario) -> bool:
+    """Whether the scenario's step calls the channel or the broad phase (the probe's callees)."""
+    collide = scenario.collisions.enabled and (scenario.vehicles_per_trial > 1 or scenario.ocean.seafloor.obstacles)
+    return scenario.navigation.timing != "thesis_hold" or bool(collide)
+
+
+def probe_types(args: tuple) -> tuple:
+    """The numba types the probe (:func:`type_probe`) is typed for: ``args`` (:func:`step_args`), then the
+    step's own locals at those calls: trial i, times t and dt, the flag of vehicles dropped or landed, the
+    closing distance, the step number."""
+    from numba import typeof
+
+    return tuple(typeof(a) for a in (*args, np.int64(0), 0.0, 1.0, False, 0.0, np.int64(0)))
+
+
+def type_probe(args: tuple) -> None:
+    """Type a probe that calls the channel and the broad phase as the step does, for ``args``: numba
+    compiles (and caches) the callees as typing reaches them; the probe itself is not lowered."""
+    from numba.core import compiler, typed_passes
+    from numba.core.compiler_lock import global_compiler_lock
+    from numba.core.registry import cpu_target
+
+    from fleet.engine.kernel import deliver_fixes, detect_contacts, trial_streams
+
+    def probe(p, s, cand, streams, i, t, dt, dirty, closing, k):  # the step's calls (fleet.engine.kernel.advance)
+        ts = trial_streams(streams, i)
+        deliver_fixes(p.channel, p, s, ts, i, t, dt, dirty)
+        detect_contacts(p.bodies, k, t, i, s.vehicles, s.broad, cand, dirty, closing)
+
+    ir = compiler.run_frontend(probe)
+    with global_compiler_lock:
+        typing, target = cpu_target.typing_context, cpu_target.target_context
+        typing.refresh()
+        target.refresh()
+        typed_passes.type_inference_stage(typing, target, ir, probe_types(args), None)
+
+
+def main() -> int:
+    """The helper process: import the kernel, read the step's arguments, type the probe."""
+    from fleet.engine import kernel  # noqa: F401 - its modules' dispatchers, before the arguments come
+
+    try:
+        args = pickle.load(sys.stdin.buffer)
+    except (EOFError, pickle.UnpicklingError):
+        return 0  # not needed after all
+    type_probe(args)
+    if args[0].rays is not None:  # the step is compiled by now; the real records' tables come next
+        warm_eigenray()
+    return 0
+
+
+def warm_eigenray() -> None:
+    """Compile the eigenray solver (its one signature: 1-D arrays of float64, whatever the profile)."""
+    from fleet.physics.acoustics.propagation import eigenray
+
+    eigenray(np.array([0.0, 1000.0]), np.array([1500.0, 1490.0]), 0.0, 500.0, 100.0, shadow="nan")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
