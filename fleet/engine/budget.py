@@ -148,6 +148,10 @@ PROCESS_B = 440 * 2**20
 #: compiling a kernel that is not cached (LLVM's modules): the same runs from empty caches peaked 59-86 MiB higher
 #: (368-478 MiB); half as much again
 COMPILE_B = 128 * 2**20
+#: a compile helper process beside a first run (fleet.engine.precompile), which the memory guard counts with
+#: the run: 254 MiB at most (`/usr/bin/time` of the helper on concepts/03_simultaneous's step from an empty cache,
+#: its imports, the channel's and the broad phase's compile and the eigenray solver's), and a tenth
+HELPER_B = 280 * 2**20
 #: drawing the plots (matplotlib and its figures; measured about 200 MiB more) and writing an MCAP log (80 MiB)
 PLOTS_B = 320 * 2**20
 MCAP_B = 160 * 2**20
@@ -485,7 +489,7 @@ def estimate(scenario: Scenario, trials: int | None = None, workers: int | None 
     parts_s["compile"] = compile_s if not cached else LOAD_S / one
     parts_s["startup"] = STARTUP_S / one
     parts_b = memory_bytes(scenario, trials, w, parallel, logged, plots, mcap)
-    parts_b["compile"] = 0 if cached else COMPILE_B
+    parts_b["compile"] = 0 if cached else COMPILE_B + (HELPER_B if helped else 0)
     return Budget(sum(parts_b.values()), sum(parts_s.values()), compile_s, cached, w, trials,
                   scenario.vehicles_per_trial, parallel, parts_s, parts_b)  # fmt: skip
 

@@ -481,15 +481,21 @@ def run(scenario: Scenario, trials: int | None = None, seed: int | None = None, 
     trials = scenario.trials if trials is None else int(trials)
     if trials < 1:
         raise ValueError("trials must be at least 1")
-    helper = precompile.ahead(scenario, seed)  # a step that must be compiled: now, a second core helping
-    params = build_params(scenario, seed)
-    if policy is None:
-        _require_no_external(params)
-    plan = blocks(trials)
-    results: list[FleetState | None] = [None] * len(plan)
     logged = sorted({int(t) for t in log_trials or ()}) if sink is not None else []
     if logged and (logged[0] < 0 or logged[-1] >= trials):
         raise ValueError(f"trials to log must lie in 0..{trials - 1}, got {log_trials}")
+    check = _require_no_external if policy is None else None
+    # a step that must be compiled is compiled first, a second core helping (fleet.engine.precompile)
+    helper = precompile.ahead(scenario, seed, check)
+    try:
+        params = build_params(scenario, seed)
+    finally:
+        if helper is not None:  # its work is done once the records (their eigenray tables) are built
+            helper.stop()
+    if check is not None:
+        check(params)
+    plan = blocks(trials)
+    results: list[FleetState | None] = [None] * len(plan)
 
     def one(item: tuple[int, int, int]) -> tuple[int, FleetState]:
         b, first, count = item
@@ -516,16 +522,11 @@ def run(scenario: Scenario, trials: int | None = None, seed: int | None = None, 
         else:
             outcomes = (f.result() for f in as_completed([pool.submit(one, it) for it in plan]))
         for b, st in outcomes:
-            if helper is not None:  # the step is compiled: the core is the blocks' again
-                helper.stop()
-                helper = None
             results[b] = st
             finished += st.trials
             if progress is not None:
                 progress(finished, trials)
     except BaseException:  # Ctrl-C or an error: queued blocks do not start, running ones are not waited for
-        if helper is not None:
-            helper.stop()
         if own:
             pool.shutdown(wait=False, cancel_futures=True)
         raise

@@ -24,17 +24,18 @@ tables after it, with the solver loaded from the cache. The machine code is
 the same either way (the same IR through the same LLVM passes): results do
 not depend on whether a helper ran (tests/unit/test_precompile.py).
 
-The helper runs when the step must be compiled, numba's cache is written to
-disk (it is the only way the two processes share code), the scenario has a
-channel or bodies to check (else the probe's callees are empty), and the
-machine has a second core; ``FLEET_COMPILE_HELPER=0`` turns it off.
-:func:`prepare` starts it early (``fleet run`` does, before it validates the
-scenario), so that its imports overlap this process's setup; the engine
-compiles the step ahead of the first block (:func:`ahead`), handing the
-helper the step's arguments, and stops it when the first block is done
-(:meth:`Helper.stop`). A helper that fails, or that the kernel
-overtakes, costs nothing but its core: the kernel compiles what the cache
-does not hold.
+The helper runs when the step is not in numba's cache index (which must be
+readable: the disk cache is the only way the two processes share code), the
+scenario has a channel or bodies to check (else the probe's callees are
+empty), this process may run on a second core, and it is not a study's
+worker (:func:`off`: its siblings have the other cores), once per kind of
+scenario and process; ``FLEET_COMPILE_HELPER=0`` turns it off. :func:`prepare`
+starts it early (``fleet run`` does, before it validates the scenario), so
+that its imports overlap this process's setup; the engine compiles the step
+ahead of the first block (:func:`ahead`), handing the helper the step's
+arguments, and stops it once the real records are built (:meth:`Helper.stop`;
+at exit, any left). A helper that fails, or that the kernel overtakes, costs
+nothing but its core: the kernel compiles what the cache does not hold.
 """
 
 from __future__ import annotations
@@ -57,7 +58,15 @@ _off: list[bool] = []  # set while a study's worker runs its cells (its siblings
 
 def enabled() -> bool:
     """Whether a helper may run here: not switched off (:data:`SWITCH`, :func:`off`), and a second core."""
-    return not _off and os.environ.get(SWITCH, "1") != "0" and (os.cpu_count() or 1) > 1
+    return not _off and os.environ.get(SWITCH, "1") != "0" and _cores() > 1
+
+
+def _cores() -> int:
+    """The cores this process may run on (its affinity, else the machine's)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 @contextmanager
@@ -74,17 +83,34 @@ class Helper:
     """A helper process: started at once (its imports), given the step's arguments once, stopped when done."""
 
     def __init__(self) -> None:
+        if not _exit_hook:
+            import atexit
+
+            atexit.register(_stop_all)
+            _exit_hook.append(True)
         self.proc = subprocess.Popen([sys.executable, "-m", "fleet.engine.precompile"], stdin=subprocess.PIPE,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
         _live.append(self)
 
     def give(self, args: tuple) -> None:
-        """Send the step's arguments of one trial (:func:`step_args`); the helper starts compiling."""
+        """Send the step's arguments of one trial (:func:`step_args`); the helper starts compiling. Written
+        from a thread: a pipe takes 64 KiB before its reader (still importing) reads."""
+        import threading
+
         try:
-            pickle.dump(args, self.proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
-            self.proc.stdin.close()
-        except (OSError, ValueError):  # the helper is gone: the kernel compiles everything itself
+            data = pickle.dumps(args, protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception:  # a record that does not pickle: the step compiles everything itself
             self.stop()
+            return
+
+        def send() -> None:
+            try:
+                self.proc.stdin.write(data)
+                self.proc.stdin.close()
+            except (OSError, ValueError):  # the helper is gone: the step compiles everything itself
+                pass
+
+        threading.Thread(target=send, daemon=True, name="fleet-compile-helper").start()
 
     def stop(self) -> None:
         """End the helper if it is still running (what it cached stays: numba writes each file whole)."""
@@ -93,20 +119,30 @@ class Helper:
         self.proc.wait()
         if self in _live:
             _live.remove(self)
-        if self.proc.stdin is not None and not self.proc.stdin.closed:
-            try:
-                self.proc.stdin.close()
-            except OSError:
-                pass
+        try:
+            self.proc.stdin.close()
+        except (OSError, ValueError):
+            pass
+
+    def running(self) -> bool:
+        """Whether it is working now (runnable: not waiting for its arguments, not done)."""
+        if self.proc.poll() is not None:
+            return False
+        try:
+            with open(f"/proc/{self.proc.pid}/stat") as f:
+                return f.read().rsplit(")", 1)[1].split()[0] == "R"
+        except (OSError, IndexError):
+            return True
 
 
 _prepared: list[Helper] = []
 _live: list[Helper] = []
+_exit_hook: list[bool] = []
 
 
 def live() -> int:
-    """This process's helpers still running (a machine's load they are not: :func:`fleet.engine.budget.cores`)."""
-    return sum(h.proc.poll() is None for h in _live)
+    """This process's helpers working now (a machine's load they are not: :func:`fleet.engine.budget.cores`)."""
+    return sum(h.running() for h in _live)
 
 
 def will_help(scenario) -> bool:
@@ -116,17 +152,22 @@ def will_help(scenario) -> bool:
 
 
 def prepare() -> None:
-    """Start a helper now, for the next :func:`ahead` of this process (stopped at exit if none uses it)."""
+    """Start a helper now, for the next :func:`ahead` of this process (stopped at exit if none uses it: no
+    helper outlives the process)."""
     if enabled() and not _prepared:
-        import atexit
-
         _prepared.append(Helper())
-        atexit.register(_drop)
 
 
 def _drop() -> None:
     while _prepared:
         _prepared.pop().stop()
+
+
+def _stop_all() -> None:
+    """At exit: no helper outlives the process (one started and not yet stopped, after an error)."""
+    _drop()
+    for h in list(_live):
+        h.stop()
 
 
 def step_args(params) -> tuple:
@@ -142,7 +183,7 @@ def step_args(params) -> tuple:
     return (params.kernel, state.kernel, Candidates.empty(1, params.vehicles), as_rows(take(streams)))
 
 
-def ahead(scenario, seed: int | None = None) -> Helper | None:
+def ahead(scenario, seed: int | None = None, check=None) -> Helper | None:
     """Compile the scenario's step now if it is not cached, with a helper compiling its later callees (and the
     eigenray solver, for a scenario with a sound-speed profile) beside it; the helper, or None when none runs
     (see the module docstring). The caller builds the real records afterwards and stops the helper
@@ -150,7 +191,8 @@ def ahead(scenario, seed: int | None = None) -> Helper | None:
 
     The step is compiled for records of the scenario's types (:func:`fleet.engine.params.build_params` with
     ``types_only``: no eigenray tables, which need the solver the helper is compiling), the types every block
-    passes (the machine code depends on nothing else)."""
+    passes (the machine code depends on nothing else). ``check(params)``: the caller's checks of the records,
+    made before the compile (an error in the scenario is not kept waiting)."""
     from fleet.engine.budget_compile import step_cached
     from fleet.engine.kernel import advance
     from fleet.engine.params import build_params
@@ -159,6 +201,8 @@ def ahead(scenario, seed: int | None = None) -> Helper | None:
         _drop()
         return None
     typed = build_params(scenario, seed, types_only=True)
+    if check is not None:
+        check(typed)
     if typed.kernel.channel is None and typed.kernel.bodies is None:  # the probe's callees are empty
         _drop()
         return None

@@ -1,5 +1,5 @@
-"""The compile helper (fleet.engine.precompile): its probe types the step's callees as the step does, and a
-run helped by it gives the results of one that is not, bit for bit."""
+"""The compile helper (fleet.engine.precompile): its probe types the step's callees as the step does, the
+helper process caches them, and a run helped by it gives the results of one that is not, bit for bit."""
 
 from __future__ import annotations
 
@@ -57,16 +57,51 @@ def test_types_only_records_have_the_types_of_the_real_ones():
             == [advance.typeof_pyval(a) for a in precompile.step_args(typed)])  # fmt: skip
 
 
+#: run in a new process with an empty cache: the helper's job on ROW's step (waited for), then this process
+#: types the same probe (which must find everything in the cache), then runs ROW; prints the helper's exit
+#: status and what this process compiled of the probe's callees, and writes the landings
+HELPED_RUN = """
+import sys
+from numba.core import event
+import fleet
+from fleet.engine import precompile
+from fleet.engine.params import build_params
+
+sc = fleet.load_scenario(sys.argv[1])
+args = precompile.step_args(build_params(sc, types_only=True))
+helper = precompile.Helper()
+helper.give(args)
+rc = helper.proc.wait()
+compiled = []
+
+class Listener(event.Listener):
+    def on_start(self, ev):
+        compiled.append(ev.data["dispatcher"].py_func.__qualname__)
+
+    def on_end(self, ev):
+        pass
+
+event.register("numba:compile", Listener())
+precompile.type_probe(args)
+print(rc, sorted(set(compiled)))
+fleet.simulate(sc, trials=3, workers=1).landings.to_parquet(sys.argv[2])
+"""
+
+
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the helper needs a second core")
-def test_a_first_run_helped_or_not_gives_the_same_results(tmp_path):
-    """From empty kernel caches, ``fleet run`` of a scenario with a channel and bodies with the helper and
-    without it (FLEET_COMPILE_HELPER=0): the landings are identical, bit for bit."""
-    out = {}
-    for helper in ("1", "0"):
-        env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / f"cache{helper}"), precompile.SWITCH: helper}
-        r = subprocess.run([sys.executable, "-m", "fleet", "run", str(ROW), "--trials", "3", "-q", "--workers", "1",
-                            "-o", str(tmp_path / helper)], env=env, capture_output=True, text=True)  # fmt: skip
-        assert r.returncode == 0, r.stderr
-        assert "compiling kernels" in r.stderr  # from empty caches both compiled
-        out[helper] = pd.read_parquet(tmp_path / helper / "landings.parquet")
-    pd.testing.assert_frame_equal(out["1"], out["0"], check_exact=True)
+def test_the_helper_caches_the_probes_callees_and_a_helped_run_gives_the_same_results(tmp_path):
+    """From empty kernel caches: the helper process, given a scenario's step arguments, exits 0 having cached
+    the channel's and the broad phase's callees for exactly those types (typing the probe again in another
+    process compiles nothing); a run on that cache and a run without any helper (FLEET_COMPILE_HELPER=0,
+    ``fleet run``) land identically, bit for bit."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "helped")}
+    r = subprocess.run([sys.executable, "-c", HELPED_RUN, str(ROW), str(tmp_path / "helped.parquet")], env=env,
+                       capture_output=True, text=True)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split("\n")[-2] == "0 []", r.stdout
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "plain"), precompile.SWITCH: "0"}
+    r = subprocess.run([sys.executable, "-m", "fleet", "run", str(ROW), "--trials", "3", "-q", "--workers", "1",
+                        "-o", str(tmp_path / "plain")], env=env, capture_output=True, text=True)  # fmt: skip
+    assert r.returncode == 0 and "compiling kernels" in r.stderr, r.stderr  # from an empty cache, unhelped
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "helped.parquet"),
+                                  pd.read_parquet(tmp_path / "plain" / "landings.parquet"), check_exact=True)  # fmt: skip
