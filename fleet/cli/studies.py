@@ -31,9 +31,11 @@ def _prepare(path: Path, kind: str, load, build, cell_of, set_: list[str], worke
     return path, spec, cells, [cell_of(x) for x in cells], c.workers_or_all(workers)
 
 
-def _run_cells(name: str, out: Path, planned, workers: int, scheduler: str | None, quiet: bool, run):
+def _run_cells(name: str, out: Path, planned, workers: int, scheduler: str | None, quiet: bool, run,
+               one_pool: bool = True):  # fmt: skip
     """Shared run of ``fleet sweep`` and ``fleet trade``: ``run(update)`` under the compile notice, Ctrl-C (the
-    finished cells are kept), the memory guard, the output folder's guard and the progress line."""
+    finished cells are kept), the memory guard, the output folder's guard and the progress line (the time left
+    as the pool's schedule when the cells run on ``one_pool`` of local processes, fleet.io.terminal.Chunks)."""
     from fleet.io.terminal import progress
 
     est, left = planned
@@ -44,7 +46,7 @@ def _run_cells(name: str, out: Path, planned, workers: int, scheduler: str | Non
                 c.output_dir(out):  # fmt: skip
             with progress(name, quiet, unit="cells", estimate_s=est.cells_total_s, workers=workers,
                           costs=_costs(est, left), chunk=_chunk(len(left), workers), overhead_s=est.overhead_s,
-                          tail_s=est.tail_s) as update:  # fmt: skip
+                          tail_s=est.tail_s, schedule=one_pool and scheduler is None) as update:  # fmt: skip
                 return run(update)
     except InputError as err:
         c.fail(err)
@@ -154,7 +156,7 @@ def trade(
     """Compare deployment concepts on the same seas and seeds; write DIR/trade.parquet, report.md and figures
     (with --worlds, how robust the recommendation is: DIR/robustness.parquet, robustness.md; docs/robustness.md)."""
     from fleet.studies.trade import load_trade
-    from fleet.studies.worlds import describe, robust_cells, run_robust_trade
+    from fleet.studies.worlds import describe, robust_cells, run_robust_trade, world_count
 
     trade_file, tr, cells, plain, workers = _prepare(trade_file, "trade", load_trade,
                                                      lambda spec, path: robust_cells(spec, path, worlds),
@@ -168,7 +170,8 @@ def trade(
     start = time.perf_counter()
     paths = _run_cells(tr.name, out, planned, workers, scheduler, quiet,
                        lambda update: run_robust_trade(tr, trade_file, out, worlds, workers=workers,
-                                                       scheduler=scheduler, progress=update))  # fmt: skip
+                                                       scheduler=scheduler, progress=update),
+                       one_pool=world_count(tr, worlds, trade_file) == 0)  # fmt: skip
     if not quiet:
         extra = f", {paths['robustness']}, {paths['robustness_report']}" if "robustness" in paths else ""
         typer.echo(f"wrote {paths['table']}, {paths['report']}{extra} and {sum(k.startswith('fig') for k in paths)} "
@@ -228,7 +231,7 @@ def reproduce(
             c.output_dir(out):  # fmt: skip
         with progress("thesis grid", quiet, unit="cells", estimate_s=est.cells_total_s, workers=1,
                       costs=_costs(est, left), compile_s=est.compile_s, overhead_s=est.overhead_s - est.compile_s,
-                      tail_s=est.tail_s) as update:  # fmt: skip
+                      tail_s=est.tail_s, schedule=False) as update:  # fmt: skip
             rows = rep.reproduce(trials=trials, gains=gain_list, seed=seed, workers=workers, progress=update,
                                  cell_dir=out / "cells")
         rep.write_csv(rows, out / "thesis_tables.csv")

@@ -25,6 +25,79 @@ def _echo(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
 
 
+class Chunks:
+    """A study's pool as a first-in first-out schedule of chunks, for the time left once the rate is known.
+
+    The cells (``costs``, in the order they were submitted) are cut into
+    chunks of ``chunk``; ``workers`` processes take them in order, each the
+    next one when it reports the last done. So chunk k >= workers started at
+    the (k - workers + 1)-th report, and a report's keys tell which chunk it
+    was: what has run how long, and what is left in the queue, are known.
+    The seconds per unit of estimated cost are measured on the chunks whose
+    start is known (not the first wave's, which holds the workers' start);
+    the time left is the pool's schedule from now (the running chunks'
+    expected ends, not before now; the queue given to the first free worker).
+    A report that is not one whole chunk (another pool's chunking), or of a
+    chunk that cannot have started yet in this order, turns the model off
+    (:attr:`valid`): the caller has its rate measure to fall back on. Where
+    the order is not a pool's own (a Dask scheduler) or the study runs two
+    pools one after the other (a trade's worlds, then its nominal cells), the
+    caller does not use it.
+    """
+
+    def __init__(self, costs: Mapping[str, float], workers: int, chunk: int) -> None:
+        keys = list(costs)
+        self.cost = [sum(costs[k] for k in keys[i : i + chunk]) for i in range(0, len(keys), chunk)]
+        self.index = {k: i // chunk for i, k in enumerate(keys)}
+        self.size = [len(keys[i : i + chunk]) for i in range(0, len(keys), chunk)]
+        self.workers = max(1, workers)
+        self.reports: list[float] = []
+        self.ended: dict[int, float] = {}
+        self.valid = True
+
+    def report(self, keys: Iterable[str], now: float) -> None:
+        keys = list(keys)
+        chunks = {self.index.get(k, -1) for k in keys}
+        k = chunks.pop() if len(chunks) == 1 else -1
+        # not one whole chunk, one reported twice, or one that cannot have started yet in this order
+        if k < 0 or k in self.ended or len(keys) != self.size[k] or k >= self.workers + len(self.reports):
+            self.valid = False
+            return
+        self.reports.append(now)
+        self.ended[k] = now
+
+    def start(self, k: int) -> float | None:
+        """When chunk k started (None: in the first wave, or not yet)."""
+        r = k - self.workers
+        return self.reports[r] if 0 <= r < len(self.reports) else None
+
+    def left(self, now: float) -> float | None:
+        """Seconds until the last chunk ends, or None while no chunk with a known start has ended."""
+        ended = dict(self.ended)  # a terminal's refresh thread asks while the main thread reports
+        timed = [(end - s, self.cost[k]) for k, end in ended.items() if (s := self.start(k)) is not None]
+        spent, cost = sum(t for t, _ in timed), sum(c for _, c in timed)
+        if not self.valid or not timed or cost <= 0.0:
+            return None
+        rate = spent / cost
+        free = []
+        queue = []
+        for k in range(len(self.cost)):
+            if k in ended:
+                continue
+            s = self.start(k) if k >= self.workers else None
+            if k < self.workers or s is not None:  # running: its expected end, not before now
+                begun = s if s is not None else now - rate * self.cost[k] / 2.0  # first wave: half-way, say
+                free.append(max(begun + rate * self.cost[k], now))
+            else:
+                queue.append(rate * self.cost[k])
+        free += [now] * max(0, self.workers - len(free))
+        free.sort()
+        for t in queue:
+            free[0] += t
+            free.sort()
+        return max(free) - now
+
+
 class Remaining:
     """Seconds left of a piece of work done in units (blocks of trials, cells) by ``workers`` in parallel.
 
@@ -51,12 +124,15 @@ class Remaining:
     flight are half-way through theirs on average): the estimate was made
     from the load of one moment, the rate is what the run gets, and the
     workers' start and compiling, whose length this process cannot see
-    exactly, are left out by construction.
+    exactly, are left out by construction. A study's cells (``costs``) on one
+    pool of its own (``schedule``) are its chunks past the first wave: the
+    time left is their schedule (:class:`Chunks`) once one chunk whose start
+    is known has ended.
     """
 
     def __init__(self, estimate_s: float | None, workers: int = 1, compiling: Callable[[], float] | None = None,
                  costs: Mapping[str, float] | None = None, compile_s: float = 0.0, chunk: int = 1,
-                 overhead_s: float = 0.0, tail_s: float = 0.0) -> None:  # fmt: skip
+                 overhead_s: float = 0.0, tail_s: float = 0.0, schedule: bool = True) -> None:  # fmt: skip
         self.estimate_s = estimate_s
         self.compile_s = compile_s
         self.workers = max(1, int(workers))
@@ -66,6 +142,7 @@ class Remaining:
         self.finished: set[str] = set()
         self.finished_cost = 0.0
         self.chunk = max(1, int(chunk))
+        self.pool = Chunks(self.costs, self.workers, self.chunk) if self.costs and schedule else None
         self.overhead_s = overhead_s
         self.tail_s = tail_s
         self.began = time.monotonic()
@@ -81,11 +158,14 @@ class Remaining:
 
     def __call__(self, done: int, total: int, now: float | None = None, keys: Iterable[str] = ()) -> float | None:
         now = time.monotonic() if now is None else now
+        keys = tuple(keys)
         if self.costs is not None:
             for key in keys:
                 if key not in self.finished:
                     self.finished.add(key)
                     self.finished_cost += self.costs.get(key, 0.0)
+            if keys and self.pool is not None:
+                self.pool.report(keys, now)
         elapsed = now - self.began
         compiled = self.compiling() - self.compiled_at_start
         running = max(elapsed - compiled - min(elapsed, self.overhead_s), 1e-6)
@@ -104,6 +184,8 @@ class Remaining:
         if self.first is None:
             self.first = (now, seen)
         t1, seen1 = self.first
+        if done > flight and self.pool is not None and (scheduled := self.pool.left(now)) is not None:
+            return scheduled + self.tail_s  # a study's pool: the schedule of what runs and what is queued
         if done > flight and seen - seen1 > 0.5 * per_unit and now > t1:  # the rate since the first unit done
             return (now - t1) * (1.0 - seen) / (seen - seen1) + self.tail_s
         # the overhead is an estimate too (a study's compiling in its workers, which may be cached after all):
@@ -142,7 +224,7 @@ def compile_notice(say: Callable[[str], None]) -> Iterator[None]:
 @contextmanager
 def progress(label: str, quiet: bool, unit: str = "trials", estimate_s: float | None = None, workers: int = 1,
              costs: Mapping[str, float] | None = None, compile_s: float = 0.0, chunk: int = 1,
-             overhead_s: float = 0.0, tail_s: float = 0.0) -> Iterator:  # fmt: skip
+             overhead_s: float = 0.0, tail_s: float = 0.0, schedule: bool = True) -> Iterator:  # fmt: skip
     """A progress callback ``update(done, total, keys=())`` (``keys``: the units just finished, for ``costs``): a rich bar on a terminal, lines when piped, nothing with quiet.
 
     Whatever the mode (quiet included, which prints nothing else), the compile
@@ -151,7 +233,7 @@ def progress(label: str, quiet: bool, unit: str = "trials", estimate_s: float | 
     """
     from fleet.engine.compiling import watch
 
-    left = Remaining(estimate_s, workers, watch().compiling_s, costs, compile_s, chunk, overhead_s, tail_s)
+    left = Remaining(estimate_s, workers, watch().compiling_s, costs, compile_s, chunk, overhead_s, tail_s, schedule)
     if quiet:
         with compile_notice(_echo):
             yield None

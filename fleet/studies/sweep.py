@@ -176,18 +176,22 @@ def build_cells(sweep: Sweep, sweep_path: str | Path) -> list[Cell]:
     return cells
 
 
-def _run_chunk(items: list[tuple[str, dict, int]]) -> list[tuple[str, dict]]:
+def _run_chunk(items: list[tuple[str, dict, int]], helper: bool = False) -> list[tuple[str, dict]]:
     """Worker entry point: run cells given as (key, scenario data, landings to sample).
 
     With a sample, the summary gains ``landing_sample_m``: the landing errors
     (east, north) of the first kept landings in trial order, for plots.
+    ``helper``: a first run of a kind may have a compile helper (fleet.engine.precompile): when the cells run
+    one after another in this process, not in a pool whose other workers have the other cores.
     """
+    from contextlib import nullcontext
+
     from fleet import engine
     from fleet.engine import precompile
     from fleet.metrics.results import Results
 
     out = []
-    with precompile.off():  # no compile helper: the other cores run the other workers
+    with nullcontext() if helper else precompile.off():
         for key, data, sample in items:
             sc = Scenario.model_validate(data)
             params, state = engine.run(sc, workers=1)
@@ -283,7 +287,7 @@ def run_sweep(
 CellProgress = Callable[..., None]
 
 
-def _with_keys(progress: CellProgress) -> Callable[[int, int, tuple], None]:
+def with_keys(progress: CellProgress) -> Callable[[int, int, tuple], None]:
     """``progress`` called as ``(done, total, keys)``: a callback of ``(done, total)`` alone is given those two."""
     import inspect
 
@@ -307,7 +311,7 @@ def run_cells(cells: list[Cell], cell_dir: Path, workers: int = 1, scheduler: st
     needs which, not only how many."""
     from fleet.metrics.results import write_json
 
-    progress = None if progress is None else _with_keys(progress)
+    progress = None if progress is None else with_keys(progress)
     cell_dir.mkdir(parents=True, exist_ok=True)
     pending = pending_cells(cells, cell_dir)
     done = len(cells) - len(pending)
@@ -327,7 +331,7 @@ def run_cells(cells: list[Cell], cell_dir: Path, workers: int = 1, scheduler: st
         with executor_for(scheduler, workers) as pool:
             if pool is None:
                 for item in items:
-                    save(_run_chunk([item]))
+                    save(_run_chunk([item], helper=True))
             else:
                 size = max(1, min(32, len(items) // (max(workers, 1) * 8)))
                 chunks = [items[i : i + size] for i in range(0, len(items), size)]

@@ -33,7 +33,7 @@ from fleet.scenario import Scenario, validate_data
 from fleet.scenario.robust_schema import Uncertain
 from fleet.scenario.trade_schema import Trade
 from fleet.scenario.yamlio import InputError, locate, read_yaml
-from fleet.studies.sweep import Cell, CellProgress, cell_key, run_cells
+from fleet.studies.sweep import Cell, CellProgress, cell_key, run_cells, with_keys
 from fleet.studies.trade import TradeCell
 
 #: Tags of the trade's seed for the worlds' design and for each world's own seed (fixed forever: changing one
@@ -299,6 +299,7 @@ def run_robust_trade(trade: Trade, path: str | Path, out_dir: str | Path, worlds
     n = world_count(trade, worlds, path)
     if n == 0:
         return run_trade(trade, path, out, workers, scheduler, progress)
+    progress = None if progress is None else with_keys(progress)
     nominal = build_trade_cells(trade, path)
     tolerances = requirements(trade, nominal)
     u, cells = build_world_cells(trade, path, nominal, n, tolerances)

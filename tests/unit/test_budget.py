@@ -162,7 +162,9 @@ def test_progress_weighs_the_cells_that_finished_not_the_first_in_the_list():
     synthetic clock, 2 workers: a (30 s) and b (10 s) start together, c (10 s) follows b, d (10 s) follows c."""
     from fleet.io.terminal import Remaining
 
-    left = Remaining(estimate_s=None, workers=2, costs={"a": 30.0, "b": 10.0, "c": 10.0, "d": 10.0})
+    # the measured rate, not the pool's schedule (fleet.io.terminal.Chunks, tested below)
+    left = Remaining(estimate_s=None, workers=2, costs={"a": 30.0, "b": 10.0, "c": 10.0, "d": 10.0},
+                     schedule=False)  # fmt: skip
     t0 = left.began
     left(1, 4, now=t0 + 10.0, keys=("b",))
     assert left.share(1, 4) == pytest.approx(10 / 60)  # by count in the list's order: a's 30 of 60
@@ -176,3 +178,36 @@ def test_progress_weighs_the_cells_that_finished_not_the_first_in_the_list():
     seen, seen1 = 50 / 60 + 0.5 * (50 / 60) / 3, 2 * (10 / 60)
     assert rest == pytest.approx(20.0 * (1 - seen) / (seen - seen1))
     assert left(4, 4, now=t0 + 30.0, keys=("d",)) == 0.0
+
+
+def test_a_study_pools_time_left_is_its_schedule_exact_for_costs_in_proportion():
+    """A first-in first-out pool of 2 workers taking cells one at a time, each running 1.5 s per second of
+    its estimate, the workers' start taking 1 s: past the first wave the time left is the schedule of what
+    runs (started at the report that freed its worker) and what is queued, exactly the time the pool still
+    takes, whatever order the cells finish in; the rate is measured on cells whose start is known."""
+    from fleet.io.terminal import Remaining
+
+    costs = {"c0": 4.0, "c1": 4.0, "c2": 2.0, "c3": 2.0, "c4": 8.0, "c5": 2.0}
+    left = Remaining(estimate_s=50.0, workers=2, costs=costs, tail_s=1.0)
+    t0 = left.began
+    # c0, c1 run 1-7 s; c2, c3 7-10 s; c4 10-22 s; c5 10-13 s
+    reports = [("c0", 7.0), ("c1", 7.0), ("c2", 10.0), ("c3", 10.0), ("c5", 13.0), ("c4", 22.0)]
+    for done, (key, t) in enumerate(reports, start=1):
+        rest = left(done, 6, now=t0 + t, keys=(key,))
+        if done > 2:  # past the first wave: the pool's own schedule, to the second
+            assert rest == pytest.approx(22.0 - t + 1.0), (key, rest)
+    # chunks of 2, the last one short: the first wave's two (c0-c1, c2-c3) both reported at 13 s; c4-c5 (10 s
+    # of estimate) then runs 13-28 s, c6 (2 s) 13-16 s; at c6's report its 3 s for 2 give the rate, and c4-c5,
+    # started at the first report, has 12 s to go
+    pairs = Remaining(estimate_s=50.0, workers=2, costs={**costs, "c6": 2.0}, chunk=2, tail_s=1.0)
+    t0 = pairs.began
+    pairs(2, 7, now=t0 + 13.0, keys=("c0", "c1"))
+    pairs(4, 7, now=t0 + 13.0, keys=("c2", "c3"))
+    assert pairs(5, 7, now=t0 + 16.0, keys=("c6",)) == pytest.approx(12.0 + 1.0)
+    # a report that is not one chunk (another pool's cut), or of one that cannot have started yet: the rate
+    other = Remaining(estimate_s=50.0, workers=2, costs=costs, tail_s=1.0)
+    other(2, 6, now=other.began + 7.0, keys=("c0", "c1"))
+    assert not other.pool.valid
+    early = Remaining(estimate_s=50.0, workers=2, costs=costs, tail_s=1.0)
+    early(1, 6, now=early.began + 7.0, keys=("c4",))  # the fifth chunk done before any other: not this order
+    assert not early.pool.valid
