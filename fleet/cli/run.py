@@ -56,13 +56,13 @@ def run(
     """Run a scenario's Monte Carlo trials; write summary.json, landings.parquet and scenario.json."""
     from fleet.api import simulate
 
-    if not dry_run:  # a helper's imports beside this setup, if the step must be compiled (fleet.engine.precompile)
-        from fleet.engine.precompile import prepare
-
-        prepare()
     path = c.require_kind(scenario, "scenario")
     try:
         sc = c.load(path, set_)
+        if not dry_run:  # a compile helper's imports beside this setup, if it may help (fleet.engine.precompile)
+            from fleet.engine.precompile import prepare
+
+            prepare(sc)
         n = trials or sc.trials
         logged = _log_list(log_trials, n, mcap, plots)
     except InputError as err:
@@ -129,13 +129,13 @@ def evaluate(
     from fleet.api import evaluate as run_policy
     from fleet.guidance.policies import resolve_policy
 
-    if not dry_run:
-        from fleet.engine.precompile import prepare
-
-        prepare()
     path = c.require_kind(scenario, "scenario")
     try:
         sc = c.load(path, set_)
+        if not dry_run:
+            from fleet.engine.precompile import prepare
+
+            prepare(sc)
     except InputError as err:
         c.fail(err)
     try:

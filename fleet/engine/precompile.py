@@ -30,8 +30,8 @@ scenario has a channel or bodies to check (else the probe's callees are
 empty), this process may run on a second core, and it is not a study's
 worker (:func:`off`: its siblings have the other cores), once per kind of
 scenario and process; ``FLEET_COMPILE_HELPER=0`` turns it off. :func:`prepare`
-starts it early (``fleet run`` does, before it validates the scenario), so
-that its imports overlap this process's setup; the engine compiles the step
+starts it early (``fleet run`` does, once the scenario is read), so that its
+imports overlap this process's setup; the engine compiles the step
 ahead of the first block (:func:`ahead`), handing the helper the step's
 arguments, and stops it once the real records are built (:meth:`Helper.stop`;
 at exit, any left). A helper that fails, or that the kernel overtakes, costs
@@ -151,10 +151,10 @@ def will_help(scenario) -> bool:
     return enabled() and _may_help(scenario)
 
 
-def prepare() -> None:
-    """Start a helper now, for the next :func:`ahead` of this process (stopped at exit if none uses it: no
-    helper outlives the process)."""
-    if enabled() and not _prepared:
+def prepare(scenario=None) -> None:
+    """Start a helper now, for the next :func:`ahead` of this process, if it may help ``scenario`` (stopped at
+    exit if none uses it: no helper outlives the process)."""
+    if enabled() and not _prepared and (scenario is None or _may_help(scenario)):
         _prepared.append(Helper())
 
 
