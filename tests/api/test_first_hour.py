@@ -128,13 +128,15 @@ def test_memory_stays_under_the_estimate(args, tmp_path):
 def test_a_first_run_compiling_its_kernel_stays_inside_the_guard(tmp_path):
     """From empty caches, compiling (LLVM) adds to the process's peak: the estimate counts it, so the guard lets
     a small shipped run with collisions and the channel finish (it stopped such first runs at 0.39 GiB)."""
-    from fleet.engine.budget import COMPILE_B, estimate
+    from fleet.engine.budget import COMPILE_B, HELPER_B, estimate
+    from fleet.engine.precompile import will_help
     from fleet.scenario import load_scenario
 
     env = {**ENV, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     sc = load_scenario(fleet.api.resolve_scenario_path("fleet/row_of_8_staggered"))
     said = estimate(sc, 2, cached=False)
-    assert said.parts_b["compile"] == COMPILE_B
+    # and a compile helper's process beside it where one runs (fleet.engine.precompile), which the guard counts
+    assert said.parts_b["compile"] == COMPILE_B + (HELPER_B if will_help(sc) else 0)
     peak, err = _peak_rss_bytes(["run", "fleet/row_of_8_staggered", "-n", "2", "-o", str(tmp_path / "o")], env)
     assert "compiling kernels" in err and "stopped" not in err, err
     assert peak < said.bytes, (peak / 2**20, said.bytes / 2**20)
