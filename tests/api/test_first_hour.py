@@ -296,9 +296,11 @@ def test_ctrl_c_ends_a_sweep_within_seconds_keeping_its_finished_cells(tmp_path)
     sweep.write_text(f"schema_version: 2\nname: sw\nbase: {SCENARIOS / 'thesis' / 'basic_kinematic.yaml'}\n"
                      "trials: 2000\nseed: 1\ngrid:\n  fleet.glider.control.gain: {linspace: [1, 4, 40]}\n")  # fmt: skip
     out = tmp_path / "out"
+    # Ctrl-C at its default, as in a terminal: a test suite run as a background job inherits it ignored
     proc = subprocess.Popen([sys.executable, "-m", "fleet", "sweep", str(sweep), "-o", str(out), "-w", "2", "-q"],
                             cwd=ROOT, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)  # fmt: skip
+                            start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # fmt: skip
     deadline = time.monotonic() + 300
     while not list((out / "cells").glob("*.json")) and time.monotonic() < deadline:
         time.sleep(0.1)
