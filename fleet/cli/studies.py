@@ -37,6 +37,7 @@ def _run_cells(name: str, out: Path, planned, workers: int, scheduler: str | Non
     finished cells are kept), the memory guard, the output folder's guard and the progress line (the time left
     as the pool's schedule when the cells run on ``one_pool`` of local processes, fleet.io.terminal.Chunks)."""
     from fleet.io.terminal import progress
+    from fleet.studies.sweep import chunk_size
 
     est, left = planned
     _notice_if_compiling(est, quiet)
@@ -45,8 +46,9 @@ def _run_cells(name: str, out: Path, planned, workers: int, scheduler: str | Non
                              c.memory_limit(est.budget.bytes, c.pool_processes(workers, len(left), scheduler))), \
                 c.output_dir(out):  # fmt: skip
             with progress(name, quiet, unit="cells", estimate_s=est.cells_total_s, workers=workers,
-                          costs=_costs(est, left), chunk=_chunk(len(left), workers), overhead_s=est.overhead_s,
-                          tail_s=est.tail_s, schedule=one_pool and scheduler is None) as update:  # fmt: skip
+                          costs=_costs(est, left), chunk=chunk_size(len(left), workers, scheduler),
+                          overhead_s=est.overhead_s, tail_s=est.tail_s,
+                          schedule=one_pool and scheduler is None) as update:  # fmt: skip
                 return run(update)
     except InputError as err:
         c.fail(err)
@@ -89,11 +91,6 @@ def _costs(est, pending) -> dict[str, float]:
     """Each pending cell's estimated time by its key: the progress weighs the cells that finished, in whatever
     order they do (a long cell early in the list finishes after the short ones behind it)."""
     return {cell.key: s for cell, s in zip(pending, est.cell_s, strict=True)}
-
-
-def _chunk(pending: int, workers: int) -> int:
-    """The cells a worker takes at a time (as fleet.studies.sweep.run_cells splits them)."""
-    return max(1, min(32, pending // (max(workers, 1) * 8))) if workers > 1 else 1
 
 
 def _notice_if_compiling(est, quiet: bool) -> None:

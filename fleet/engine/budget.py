@@ -57,7 +57,6 @@ from fleet.engine.budget_compile import (  # noqa: F401
     HELPER_FILES,
     HELPERS_S,
     PYTHON_SIDE,
-    _cameras,
     _small,
     compile_seconds,
     helpers_compiled,

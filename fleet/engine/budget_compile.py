@@ -8,8 +8,6 @@ Moved here from ``fleet.engine.budget``, which re-exports every name and prices 
 
 from __future__ import annotations
 
-import numpy as np
-
 from fleet.scenario.schema import Scenario
 
 #: compiling a kernel that is not cached: its own part (typing the step with its records, LLVM on the inlined
@@ -95,11 +93,9 @@ def kernel_cached(scenario: Scenario) -> bool | None:
     """
     try:
         from fleet.engine import loop
-        from fleet.engine.precompile import step_args
+        from fleet.engine.precompile import step_call
 
-        params = loop.build_params(_small(scenario), types_only=True)
-        commands = np.zeros((1, params.vehicles, 2)) if (params.commanded.any() or _cameras(scenario)) else None
-        return step_cached((0, 1, *step_args(params), commands, False))
+        return step_cached(step_call(loop.build_params(_small(scenario), types_only=True)))
     except Exception:  # an argument could not be built: say so, do not guess
         return None
 
@@ -133,7 +129,3 @@ def _small(scenario: Scenario) -> Scenario:
         return validate_data(Scenario, data, "<estimate>")
     except Exception:
         return scenario.model_copy(update={"trials": 1})
-
-
-def _cameras(scenario: Scenario) -> bool:
-    return any("camera" in g.control.law for g in scenario.fleet.values())

@@ -9,14 +9,13 @@ compiles some callees first, for the same argument types, takes them off
 this one's path: they are loaded when the kernel's typing gets to them.
 The step (:func:`fleet.engine.kernel.advance`) types, in order, the ship,
 ``move_vehicles`` (about 5 s of one core from an empty cache), the channel's
-``deliver_fixes`` (3.4 s) and the broad phase's ``detect_contacts`` (1.4 s)
-(numba's compile events on concepts/01_tracking, 03_simultaneous and
-08_glider_kalman_legs); the helper types a probe (:func:`type_probe`) that
+``deliver_fixes`` (3.3-3.5 s) and the broad phase's ``detect_contacts`` (1.3 s)
+(numba's compile events on four concepts, ``python benchmarks/compile_tree.py``); the helper types a probe (:func:`type_probe`) that
 calls the last two as the step does, with the step's own argument types, so they are
 compiled (and cached) while this process compiles ``move_vehicles``. Only the
 probe's typing runs in the helper (its callees are compiled and cached as
 typing reaches them; the probe itself is never lowered). For a scenario with
-a sound-speed profile the helper then compiles the eigenray solver (1.6-1.8 s),
+a sound-speed profile the helper then compiles the eigenray solver (1.6 s),
 which the records' tables need: this process compiles the step first, for
 records of the scenario's types without the tables
 (:func:`fleet.engine.params.build_params` ``types_only``), and traces the
@@ -183,6 +182,14 @@ def step_args(params) -> tuple:
     return (params.kernel, state.kernel, Candidates.empty(1, params.vehicles), as_rows(take(streams)))
 
 
+def step_call(params) -> tuple:
+    """The step's whole argument tuple for one trial, as the first call of a rollout passes it: the step
+    counts, :func:`step_args`, the commands (an array when a vehicle's commands come in: a policy's, a
+    camera law's, the caller's) and the contact flag."""
+    commands = np.zeros((1, params.vehicles, 2)) if params.commanded.any() else None
+    return (0, 1, *step_args(params), commands, False)
+
+
 def ahead(scenario, seed: int | None = None, check=None) -> Helper | None:
     """Compile the scenario's step now if it is not cached, with a helper compiling its later callees (and the
     eigenray solver, for a scenario with a sound-speed profile) beside it; the helper, or None when none runs
@@ -206,13 +213,12 @@ def ahead(scenario, seed: int | None = None, check=None) -> Helper | None:
     if typed.kernel.channel is None and typed.kernel.bodies is None:  # the probe's callees are empty
         _drop()
         return None
-    args = step_args(typed)
-    full = (0, 1, *args, np.zeros((1, typed.vehicles, 2)) if typed.commanded.any() else None, False)
+    full = step_call(typed)
     if step_cached(full) is not False:  # cached, compiled in this process already, or cannot tell
         _drop()
         return None
     helper = _prepared.pop() if _prepared else Helper()
-    helper.give(args)
+    helper.give(full[2:6])  # the records the probe types
     try:
         advance.compile(tuple(advance.typeof_pyval(a) for a in full))
     except BaseException:
@@ -237,9 +243,12 @@ def _seen(scenario) -> bool:
 
 
 def _may_help(scenario) -> bool:
-    """Whether the scenario's step calls the channel or the broad phase (the probe's callees)."""
-    collide = scenario.collisions.enabled and (scenario.vehicles_per_trial > 1 or scenario.ocean.seafloor.obstacles)
-    return scenario.navigation.timing != "thesis_hold" or bool(collide)
+    """Whether the scenario's step calls the channel or the broad phase (the probe's callees): the features
+    the helper compiles (fleet.engine.budget_compile.HELPED) among the kernel's (fleet.engine.budget.features)."""
+    from fleet.engine.budget import features
+    from fleet.engine.budget_compile import HELPED
+
+    return any(f in HELPED for f in features(scenario))
 
 
 def probe_types(args: tuple) -> tuple:

@@ -10,6 +10,7 @@ the first compile of one of fleet's functions (:mod:`fleet.engine.compiling`).
 
 from __future__ import annotations
 
+import heapq
 import math
 import sys
 import time
@@ -79,22 +80,19 @@ class Chunks:
         if not self.valid or not timed or cost <= 0.0:
             return None
         rate = spent / cost
-        free = []
-        queue = []
-        for k in range(len(self.cost)):
-            if k in ended:
-                continue
-            s = self.start(k) if k >= self.workers else None
-            if k < self.workers or s is not None:  # running: its expected end, not before now
-                begun = s if s is not None else now - rate * self.cost[k] / 2.0  # first wave: half-way, say
-                free.append(max(begun + rate * self.cost[k], now))
-            else:
+        free, queue = [], []  # the workers' expected ends of what runs; what waits, in order
+        for k in (k for k in range(len(self.cost)) if k not in ended):
+            s = self.start(k)
+            if s is None and k < self.workers:  # the first wave's: started with the pool, half-way, say
+                s = now - rate * self.cost[k] / 2.0
+            if s is None:
                 queue.append(rate * self.cost[k])
+            else:  # running: its expected end, not before now
+                free.append(max(s + rate * self.cost[k], now))
         free += [now] * max(0, self.workers - len(free))
-        free.sort()
-        for t in queue:
-            free[0] += t
-            free.sort()
+        heapq.heapify(free)
+        for t in queue:  # each to the first worker free
+            heapq.heappush(free, heapq.heappop(free) + t)
         return max(free) - now
 
 

@@ -283,6 +283,15 @@ def run_sweep(
     return _write_table(sweep, cells, summaries, out / "results.parquet")
 
 
+def chunk_size(pending: int, workers: int, scheduler: str | None = None) -> int:
+    """The cells :func:`run_cells` runs and reports at a time (the progress's schedule cuts them the same way):
+    one when they run in this process (one worker, no scheduler: :func:`executor_for`), else a pool's chunk,
+    about 8 per worker and at most 32 cells."""
+    if workers <= 1 and scheduler is None:
+        return 1
+    return max(1, min(32, pending // (max(workers, 1) * 8)))
+
+
 #: a study's progress callback: ``(done, total)`` or ``(done, total, keys)`` (the cells just finished)
 CellProgress = Callable[..., None]
 
@@ -333,7 +342,7 @@ def run_cells(cells: list[Cell], cell_dir: Path, workers: int = 1, scheduler: st
                 for item in items:
                     save(_run_chunk([item], helper=True))
             else:
-                size = max(1, min(32, len(items) // (max(workers, 1) * 8)))
+                size = chunk_size(len(items), workers, scheduler)
                 chunks = [items[i : i + size] for i in range(0, len(items), size)]
                 futures = [pool.submit(_run_chunk, ch) for ch in chunks]
                 try:
