@@ -78,7 +78,7 @@ def uniform(st):
     return (_pcg64_next(st) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@compiled
+@compiled(inline=True)
 def _layer(st):
     """One ziggurat trial: (the candidate x, its layer, its magnitude bits, accepted at once)."""
     r = _pcg64_next(st)
@@ -111,7 +111,7 @@ def _rejected(st, x, idx, rabs):
             return x
 
 
-@compiled
+@compiled(inline=True)
 def normal(st):
     """numpy's ``Generator.standard_normal()``: the 256-level ziggurat on the next outputs.
 
@@ -144,7 +144,7 @@ def _state_of(g: np.random.Generator) -> np.ndarray:
     return np.array([st >> 64, st & _MASK64, inc >> 64, inc & _MASK64], dtype=np.uint64)
 
 
-@compiled
+@compiled(inline=True)
 def trial_streams(streams, i):
     """The states trial ``i`` draws from: row ``i`` of per-trial states (n, 4), or the block's one row (1, 4)."""
     r = i if streams.process.shape[0] > 1 else 0

@@ -37,12 +37,12 @@ from typing import NamedTuple
 from fleet.engine.draws import normal, trial_streams
 from fleet.engine.jit import compiled, optional
 from fleet.engine.state import Status
-from fleet.guidance.control import Law, saturate, study_law
+from fleet.guidance.control import Law, hold_angle, saturate, study_law
 from fleet.physics.acoustics.calibration import calibration_due
 from fleet.physics.acoustics.channel import pickup
 from fleet.physics.acoustics.errors import from_transducer, measured
 from fleet.physics.acoustics.events import deliver_fixes
-from fleet.physics.acoustics.usbl import thesis_next_fix, true_angle
+from fleet.physics.acoustics.usbl import seen_from_target, thesis_next_fix, true_angle
 from fleet.physics.contact.broad import closing, detect_contacts
 from fleet.physics.faults import fix_lost, stuck
 from fleet.physics.landing import (
@@ -157,6 +157,7 @@ def move_vehicles(p, s, streams, commands, i, span, dropped):
             start = max(span.t, vp[j].drop_s)
             dirty = True
             deliver_fix(s.channel, p, s, streams, i, j, start, True)
+            see_fix(s.channel, r)
         elif st == Status.SKIPPED:  # a retry its target did not need: never in the water
             continue
         elif st != Status.FALLING:  # resting: it stays where it is
@@ -230,7 +231,7 @@ def move_vehicle(p, s, streams, commands, floor, i, j, start, span):
 def _kernel_law(commands, i, j, pj, r):
     if r.damaged:
         return 0.0, 0.0
-    return study_law(pj, r.filt_rad, r.fix_off_m, r.fixes, r.depth_m)
+    return study_law(pj, r.filt_rad, r.held_rad[0], r.held_rad[1])
 
 
 @optional(_kernel_law)
@@ -242,7 +243,7 @@ def command_of(commands, i, j, pj, r):
         return 0.0, 0.0
     if pj.commanded:
         return commands[i, j, 0], commands[i, j, 1]
-    return study_law(pj, r.filt_rad, r.fix_off_m, r.fixes, r.depth_m)
+    return study_law(pj, r.filt_rad, r.held_rad[0], r.held_rad[1])
 
 
 def _no_body(dyn, p, floor, j, r, pj, m, start, avail, sqdt):
@@ -323,14 +324,17 @@ def take_fixes(p, s, streams, i, end_t, dropped):
     for j in range(dropped):
         if veh[i, j].status == Status.FALLING:
             deliver_fix(s.channel, p, s, streams, i, j, end_t, False)
+            see_fix(s.channel, veh[i, j])
 
 
 def _thesis_fix(chan, p, s, streams, i, j, when, at_start):
     """The study's sample-and-hold: the angle from the ship, plus bearing noise, when due (and not lost to a
-    fault: then the vehicle holds its fix until the next is due), turned into the offset from the vehicle's
-    target the ship measures (the ship at (sx, sy): at the step's start or end, ``at_start``; the depth is
-    the vehicle's true depth: the idealisation of thesis_hold). With systematic errors (``p.nav``) the angle
-    is that of the direction the ship measures (fleet.physics.acoustics.errors)."""
+    fault: then the vehicle holds its fix until the next is due), held as measured: the ship from the
+    vehicle's target, the angle and the depth (the vehicle's true depth: the idealisation of thesis_hold),
+    whose offset :func:`fleet.engine.state.held_fix` gives; the ship at (sx, sy), at the step's start or
+    end (``at_start``). The law's angle is the measurement seen from above the target
+    (:func:`fleet.physics.acoustics.usbl.seen_from_target`), computed here once per fix. With systematic
+    errors (``p.nav``) the angle is that of the direction the ship measures (fleet.physics.acoustics.errors)."""
     r = s.vehicles[i, j]
     if when >= r.next_fix_s:
         sh = s.ship[i]
@@ -346,10 +350,16 @@ def _thesis_fix(chan, p, s, streams, i, j, when, at_start):
         r.next_fix_s = thesis_next_fix(when, d, cfg.sound_speed_mps)
         if fix_lost(p.faults, r):
             return
-        r.fix_off_m[0] = sx - pj.target_m[0] + d * math.tan(mx)
-        r.fix_off_m[1] = sy - pj.target_m[1] + d * math.tan(my)
+        bx, by = sx - pj.target_m[0], sy - pj.target_m[1]  # the ship from the target
+        r.fix_base_m[0] = bx  # the held fix as measured: its offset is fix_base_m + d tan(fix_rad) (held_fix)
+        r.fix_base_m[1] = by
+        r.fix_rad[0] = mx
+        r.fix_rad[1] = my
         r.fix_depth_m = d
         count_fix(r, when, when)
+        # the law's angle: the measurement seen from above the target, held to the next fix (see_fix: nothing)
+        r.held_rad[0] = seen_from_target(mx, bx, d)
+        r.held_rad[1] = seen_from_target(my, by, d)
 
 
 @optional(_thesis_fix)
@@ -363,9 +373,23 @@ def deliver_fix(chan, p, s, streams, i, j, when, at_start):
     r = s.vehicles[i, j]
     got, ox, oy, valid, arrived = pickup(chan.vehicle[i, j], when)
     if got and not fix_lost(p.faults, r):
-        r.fix_off_m[0] = ox
-        r.fix_off_m[1] = oy
+        r.fix_base_m[0] = ox  # the offset itself (fix_rad and fix_depth_m stay 0: state.held_fix)
+        r.fix_base_m[1] = oy
         count_fix(r, arrived, valid)
+
+
+def _held(chan, r):
+    return
+
+
+@optional(_held)
+def see_fix(chan, r):
+    """The angle the law acts on next (vehicle record r's ``held_rad``, :func:`fleet.guidance.control.hold_angle`):
+    on the channel, the held fix seen at the vehicle's depth now, after every step and a fix at the drop.
+
+    Without a channel (thesis_hold) the angle measured at the fix is held: :func:`_thesis_fix` sets it.
+    """
+    hold_angle(r, r.depth_m)
 
 
 def _forget(previous, r):

@@ -84,10 +84,15 @@ def copy_array(a: np.ndarray) -> np.ndarray:
 #: step's start (kept only where the channel or the collision checks need
 #: them); vel_mps (2) commanded lateral velocity and dive_mps the dive
 #: rate of the last step.
-#: Navigation: filt_rad (2) the study's law's low-pass filtered angle; next_fix_s
-#: thesis_hold's next fix opportunity; fix_off_m (2) the held fix: the vehicle's
-#: offset from its target as the ship measured it (under every fix timing), and
-#: fix_valid_s its time of validity; fix_depth_m the depth of a thesis_hold fix;
+#: Navigation: filt_rad (2) the study's law's low-pass filtered angle; held_rad (2) the angle (x, y) of
+#: the held fix from the vertical above the target that the study's law acts on (under thesis_hold the
+#: measurement seen from above the target, set at the fix and held to the next, as the study holds its
+#: measurement: fleet.physics.acoustics.usbl.seen_from_target; under the channel timings the held offset
+#: seen at the vehicle's depth, renewed after every step: fleet.guidance.control.hold_angle); next_fix_s
+#: thesis_hold's next fix opportunity; the held fix as measured, whose offset from the vehicle's target
+#: is fix_base_m + fix_depth_m tan(fix_rad) (:func:`held_fix`): under thesis_hold fix_base_m (2) the ship
+#: from the target, fix_rad (2) the measured angle, fix_depth_m the depth, at the fix; under the channel
+#: timings fix_base_m the offset the ship sent (fix_rad and fix_depth_m 0); fix_valid_s its time of validity;
 #: fixes received, first_fix_s, last_fix_s
 #: (arrival times), max_gap_s; age_sum_s, held_s: integral of the held fix's age
 #: over time (s^2) and the time held.
@@ -113,9 +118,9 @@ VEHICLE = record_dtype(
     ("status", "i1"), ("damaged", "i1"), ("legs_failed", "?"), ("fixes", "i4"),
     ("pos_m", "f8", (2,)), ("depth_m", "f8"), ("prev_pos_m", "f8", (2,)), ("prev_depth_m", "f8"),
     ("vel_mps", "f8", (2,)), ("dive_mps", "f8"), ("filt_rad", "f8", (2,)), ("trim_dive_mps", "f8"),
-    ("fix_off_m", "f8", (2,)), ("next_fix_s", "f8"),
+    ("held_rad", "f8", (2,)), ("next_fix_s", "f8"),
     # what a fix or a touchdown changes
-    ("fix_valid_s", "f8"), ("fix_depth_m", "f8"),
+    ("fix_base_m", "f8", (2,)), ("fix_rad", "f8", (2,)), ("fix_valid_s", "f8"), ("fix_depth_m", "f8"),
     ("first_fix_s", "f8"), ("last_fix_s", "f8"), ("max_gap_s", "f8"), ("age_sum_s", "f8"), ("held_s", "f8"),
     ("landing_time_s", "f8"), ("impact_speed_mps", "f8"), ("impact_energy_j", "f8"), ("floor_depth_m", "f8"),
     ("slope_deg", "f8"), ("tilt_deg", "f8"), ("stable", "?"),
@@ -245,6 +250,7 @@ class FleetState:
 
 def held_fix(vehicles: Fields) -> np.ndarray:
     """(..., 2) each vehicle's held fix: its offset from its own target as the fix measured it (m); zero
-    before the first fix (``fix_valid_s`` is NaN then). The one held estimate of every fix timing and law
-    (fleet.guidance.control.held_angle)."""
-    return vehicles.fix_off_m.copy()
+    before the first fix (``fix_valid_s`` is NaN then): ``fix_base_m + fix_depth_m tan(fix_rad)``, the one
+    form of every fix timing (a channel's fix is its offset, at depth 0). The study's law acts on its
+    angle, ``held_rad``."""
+    return vehicles.fix_base_m + vehicles.fix_depth_m[..., None] * np.tan(vehicles.fix_rad)

@@ -15,7 +15,8 @@ figures (docs/env.md, Observation):
 - depth: the deepest point of the seafloor (the time limit can stop a
   vehicle above it); altitude: -1 (out of range) to that depth;
 - dive rate: plus or minus four times the fastest nominal dive rate plus
-  1 m/s (the dynamic model's bodies can overshoot, pitch and swing).
+  1 m/s (the dynamic model's bodies can overshoot, pitch and swing);
+- the held angles: plus or minus pi/2 (an arc tangent's range).
 
 Values outside the bounds are clipped into them (a vehicle drifting farther
 than that is off the scale, not an error).
@@ -27,8 +28,8 @@ logarithm sign(x) log(1 + |x| / s) (s = 1 m and 10 s: a metre stays
 visible at 1000 m), fixes by log(1 + n), depth by the water depth, altitude
 by the altimeter's range, capped at 1 (-1, out of range, stays -1; above 1
 is only a vehicle that timed out above the range), dive rate by the fastest nominal dive
-rate, and time since the drop by the nominal descent time (depth over dive
-rate). The transforms are monotone, so the normalised space's bounds are
+rate, time since the drop by the nominal descent time (depth over dive
+rate), and the held angles left in radians (already of order 0.1). The transforms are monotone, so the normalised space's bounds are
 the transformed bounds.
 """
 
@@ -40,6 +41,8 @@ import numpy as np
 
 from fleet.guidance.observation import (
     ALTITUDE,
+    ANGLE_EAST,
+    ANGLE_NORTH,
     DEPTH,
     DIVE_RATE,
     FIX_AGE,
@@ -97,6 +100,7 @@ def bounds(params, neighbours: int, speed_mps: float) -> tuple[np.ndarray, np.nd
     low[ALTITUDE], high[ALTITUDE] = -1.0, floor
     low[DIVE_RATE], high[DIVE_RATE] = -dive, dive
     low[SINCE_DROP], high[SINCE_DROP] = -float(np.max(params.drop_s)) - params.dt_s, t
+    low[[ANGLE_EAST, ANGLE_NORTH]], high[[ANGLE_EAST, ANGLE_NORTH]] = -0.5 * math.pi, 0.5 * math.pi
     per_low = np.array([-2 * far, -2 * far, -1.0])
     per_high = np.array([2 * far, 2 * far, t])
     assert len(NEIGHBOUR_FIELDS) == 3
@@ -132,6 +136,7 @@ class Normaliser:
         out[..., ALTITUDE] = np.where(alt < 0.0, -1.0, np.minimum(alt / self.altimeter_m, 1.0))
         out[..., DIVE_RATE] = x[..., DIVE_RATE] / self.dive_mps
         out[..., SINCE_DROP] = x[..., SINCE_DROP] / self.descent_s
+        out[..., [ANGLE_EAST, ANGLE_NORTH]] = x[..., [ANGLE_EAST, ANGLE_NORTH]]
         if self.neighbours:
             nb = x[..., OBS_DIM:].reshape(*x.shape[:-1], self.neighbours, 3)
             rel = _symlog(nb[..., :2], OFFSET_SCALE_M)

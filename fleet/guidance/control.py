@@ -6,8 +6,13 @@ vehicle whose group's ``control.law`` is ``proportional_angle``, ``filtered`` or
 ``none``, and the policies ``proportional_angle`` and ``filtered``
 (``fleet.guidance.policies``) call the same function on the observation, so a
 policy and the built-in law give the same commands (tested to 1e-9 m). The
-estimate it acts on, the held fix seen at the current depth, is
-:func:`held_angle`, the same function under every fix timing.
+angle it acts on is the vehicle's ``held_rad``, set by :func:`hold_angle`
+(the held fix's offset seen at a depth, :func:`held_angle`) and shown in the
+observation: under ``thesis_hold`` once per fix at the fix's depth and then
+held, as the study holds its measurement between fixes (MODELS 3.1, docs/models.md);
+under the channel timings after every step at the vehicle's depth, since the
+vehicle knows its depth and holds the ship's offset, not an angle
+(docs/decisions/0007).
 
 Each member of ``Law`` says where its commands come from (``Law.source``):
 ``kernel`` (the compiled :func:`command`), ``caller`` (``engine.step``'s
@@ -45,8 +50,9 @@ class Law(ModeEnum):
     none = 0, "no steering (tracking only)", "kernel"
     proportional_angle = (
         1,
-        "lateral velocity = -K * alpha * the planned dive rate, alpha the angle of the held fix seen at the "
-        "vehicle's depth (Eq. 3.6; the study's K alpha zdot_ref)",
+        "lateral velocity = -K * alpha * the planned dive rate, alpha the held fix's angle from above the "
+        "target: under thesis_hold measured at the fix and held, as the study holds it; under the channel "
+        "timings seen at the vehicle's depth (Eq. 3.6; the study's K alpha zdot_ref)",
         "kernel",
     )
     filtered = (
@@ -149,16 +155,22 @@ def held_angle(off_x: float, off_y: float, fixes: int, depth_m: float) -> tuple[
 
 
 @compiled(inline=True)
-def study_law(lp, filt, off, fixes, depth_m):
-    """(vx, vy) m/s before saturation: the study's law on the held fix, low-pass filtered (Eq. 3.6, 3.14).
+def hold_angle(r, depth_m):
+    """Vehicle record r's ``held_rad``: its held fix, a channel's offset (``fix_base_m``), seen at ``depth_m``."""
+    ax, ay = held_angle(r.fix_base_m[0], r.fix_base_m[1], r.fixes, depth_m)
+    r.held_rad[0] = ax
+    r.held_rad[1] = ay
+
+
+@compiled(inline=True)
+def study_law(lp, filt, ax, ay):
+    """(vx, vy) m/s before saturation: the study's law on the held angle, low-pass filtered (Eq. 3.6, 3.14).
 
     ``lp``: a record with the law's ``law`` code, ``gain`` (1/rad), ``kf`` (the
     filter's coefficient) and ``plan_dive_mps`` (the planned dive rate: the
     study's zdot_ref); ``filt`` (2,): the filtered angles, updated in place;
-    ``off`` (2,): the held fix's offset from the target (m); ``fixes``: fixes
-    received (0: no fix yet); ``depth_m``: the vehicle's depth now.
+    (``ax``, ``ay``): the held angle (rad, the vehicle's ``held_rad``: :func:`hold_angle`).
     """
-    ax, ay = held_angle(off[0], off[1], fixes, depth_m)
     fx = low_pass(filt[0], ax, lp.kf)
     fy = low_pass(filt[1], ay, lp.kf)
     filt[0] = fx

@@ -7,7 +7,7 @@ an array ``(trials, vehicles, OBS_DIM + 3 k)``, the fields of
 fixes of the k nearest neighbours as the ship broadcasts them
 (:data:`NEIGHBOUR_FIELDS` each). Everything in it is what the vehicle knows
 on board: its held fix (offset from its own target as measured, and its time
-of validity), its fix count, its depth and dive rate from its pressure
+of validity, and the angle the study's law acts on), its fix count, its depth and dive rate from its pressure
 sensor, its altitude from an altimeter once the seafloor is within range,
 and its clock. True positions and the water are not in it (docs/engine.md).
 
@@ -38,13 +38,16 @@ OBS_FIELDS = (
     "altitude_m",  # altimeter: height above the seafloor, -1 when it is out of range
     "dive_rate_mps",  # dive rate over the last step
     "time_since_drop_s",  # negative while the vehicle is still on deck
+    "angle_east_rad",  # the held fix's angle from the vertical above the target, the study's law's alpha:
+    "angle_north_rad",  # thesis_hold: measured at the fix and held; the channel timings: seen at the depth now
 )
 OBS_DIM = len(OBS_FIELDS)
 #: Each field's column in an observation, from :data:`OBS_FIELDS` (the one place the order is written):
 #: ``obs[..., FIX_AGE]`` and so on, in the policies' compiled code and the environments alike.
-OFFSET_EAST, OFFSET_NORTH, FIX_AGE, FIXES, DEPTH, ALTITUDE, DIVE_RATE, SINCE_DROP = (
+OFFSET_EAST, OFFSET_NORTH, FIX_AGE, FIXES, DEPTH, ALTITUDE, DIVE_RATE, SINCE_DROP, ANGLE_EAST, ANGLE_NORTH = (
     OBS_FIELDS.index(f) for f in ("offset_east_m", "offset_north_m", "fix_age_s", "fixes", "depth_m", "altitude_m",
-                                  "dive_rate_mps", "time_since_drop_s"))  # fmt: skip
+                                  "dive_rate_mps", "time_since_drop_s", "angle_east_rad",
+                                  "angle_north_rad"))  # fmt: skip
 #: Per neighbour (nearest first, by the distance between the held fixes):
 #: its fix relative to the vehicle's own (east, north, m) and its age (s);
 #: all -1 for a missing neighbour, or one without a fix yet.
@@ -76,6 +79,8 @@ def observe(state, params, neighbours: int = 0, altimeter_range_m: float = ALTIM
     out[..., ALTITUDE] = _altitude(veh, state.ship.row_offset_m, params, altimeter_range_m)
     out[..., DIVE_RATE] = veh.dive_mps
     out[..., SINCE_DROP] = since_drop
+    out[..., ANGLE_EAST] = veh.held_rad[..., 0]  # what the built-in law acts on next (fleet.guidance.control)
+    out[..., ANGLE_NORTH] = veh.held_rad[..., 1]
     if neighbours:
         out[..., OBS_DIM:] = _neighbours(off + params.target_m, has, out[..., FIX_AGE], neighbours)
     return out

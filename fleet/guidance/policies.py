@@ -16,7 +16,7 @@ truth. The same policy object drives:
 The built-in laws (docs/controllers.md):
 
 ``proportional_angle``
-    the study's law, -K alpha zdot (Eq. 3.6), alpha the held fix's angle at the current depth.
+    the study's law, -K alpha zdot (Eq. 3.6), alpha the observation's held angle (the built-in law's).
 ``filtered``
     the same on the low-pass filtered angle (Eq. 3.14, ``filter_tau_s``).
 ``pursuit``
@@ -41,12 +41,14 @@ from fleet.engine.jit import compiled
 from fleet.engine.state import record_dtype
 from fleet.guidance.control import Law, filter_coefficient, filter_tau, saturate, study_law
 from fleet.guidance.observation import ALTITUDE as _ALT
+from fleet.guidance.observation import ANGLE_EAST as _ANG_E
+from fleet.guidance.observation import ANGLE_NORTH as _ANG_N
 from fleet.guidance.observation import DEPTH as _DEPTH
 from fleet.guidance.observation import DIVE_RATE as _DIVE
 from fleet.guidance.observation import FIX_AGE as _AGE
 from fleet.guidance.observation import FIXES as _FIXES
+from fleet.guidance.observation import OBS_DIM, PolicySpec
 from fleet.guidance.observation import SINCE_DROP as _SINCE
-from fleet.guidance.observation import PolicySpec
 
 
 class Policy(Protocol):
@@ -63,10 +65,10 @@ def _gain(spec: PolicySpec, name: str, default: float) -> np.ndarray:
 def _checked(obs: np.ndarray, shape: tuple[int, int], name: str) -> np.ndarray:
     """Observations as float64 (trials, vehicles, D) for a batch of ``shape``; a one-line error otherwise."""
     obs = np.ascontiguousarray(obs, dtype=np.float64)
-    if obs.ndim != 3 or obs.shape[:2] != shape or obs.shape[2] < _SINCE + 1:
+    if obs.ndim != 3 or obs.shape[:2] != shape or obs.shape[2] < OBS_DIM:
         raise ValueError(f"{name}: observations of shape {obs.shape}, made for ({shape[0]}, {shape[1]}, "
-                         f">= {_SINCE + 1})")  # fmt: skip
-    if not np.isfinite(obs[..., : _SINCE + 1]).all():
+                         f">= {OBS_DIM})")  # fmt: skip
+    if not np.isfinite(obs[..., :OBS_DIM]).all():
         raise ValueError(f"{name}: observations hold NaN or infinite values")
     return obs
 
@@ -77,7 +79,7 @@ LAW_PARAMS = record_dtype(("law", "i8"), ("gain", "f8"), ("kf", "f8"), ("plan_di
 
 
 class ProportionalAngle:
-    """The study's law (Eq. 3.6): v = -K alpha zdot_plan on the held fix's angle at the current depth.
+    """The study's law (Eq. 3.6): v = -K alpha zdot_plan on the observation's held angle (``angle_*_rad``).
 
     ``filter_tau_s`` > 0 low-pass filters the angle first (Eq. 3.14, ``filtered``).
     Gains default to each group's ``control`` in the scenario. The step is the
@@ -114,7 +116,7 @@ def _proportional_act(obs, filtered, lp, vmax, out):
             if o[_SINCE] < 0.0:  # on deck
                 filtered[i, j, 0] = filtered[i, j, 1] = out[i, j, 0] = out[i, j, 1] = 0.0
                 continue
-            cx, cy = study_law(lp[j], filtered[i, j], o[0:2], int(o[_FIXES]), o[_DEPTH])
+            cx, cy = study_law(lp[j], filtered[i, j], o[_ANG_E], o[_ANG_N])
             vx, vy, _ = saturate(cx, cy, vmax[j])
             out[i, j, 0] = vx
             out[i, j, 1] = vy

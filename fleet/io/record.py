@@ -23,7 +23,6 @@ The recorder copies only these fields, of the logged trials only, at each step
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -33,7 +32,7 @@ from fleet.engine.state import FALLING, LANDED, FleetState, held_fix
 FIELDS = {
     "pos_m": lambda s: s.vehicles.pos_m,
     "depth_m": lambda s: s.vehicles.depth_m,
-    "fix_off_m": lambda s: s.vehicles.fix_off_m,
+    "fix_off_m": lambda s: held_fix(s.vehicles),
     "fix_valid_s": lambda s: s.vehicles.fix_valid_s,
     "vel_mps": lambda s: s.vehicles.vel_mps,
     "dive_mps": lambda s: s.vehicles.dive_mps,
@@ -96,7 +95,7 @@ class Recorder:
         landed_now = keep & (status == LANDED)
         t[landed_now] = a["landing_time_s"][landed_now]
         offset = a["pos_m"] - self.target_m
-        est = held_fix(SimpleNamespace(**a))
+        est = a["fix_off_m"]
         ship = np.broadcast_to(a["ship_m"][:, :, None, :], a["pos_m"].shape)
         age = np.where(a["fixes"] > 0, t - a["fix_valid_s"], np.nan)
         idx = np.nonzero(keep)

@@ -12,7 +12,7 @@ from pettingzoo.test import api_test, parallel_api_test
 from fleet.api import simulate
 from fleet.env import BatchedFleetEnv, glider_fleet_v0
 from fleet.env.core import load
-from fleet.guidance.observation import OBS_FIELDS
+from fleet.guidance.observation import OBS_DIM, OBS_FIELDS
 from tests.conftest import SCENARIOS
 
 ROW = SCENARIOS / "fleet" / "row_of_8_staggered.yaml"
@@ -152,9 +152,9 @@ def test_neighbours_are_the_nearest_fixes_relative_to_own():
     own = o[:2] + env.params.target_m[3]
     for k, neighbour in ((0, 2), (1, 4)):  # targets 100 m apart on a line: 2 and 4 are nearest to 3
         other = obs[f"glider_{neighbour}"][:2] + env.params.target_m[neighbour]
-        rel = o[8 + 3 * k: 10 + 3 * k]
+        rel = o[OBS_DIM + 3 * k: OBS_DIM + 2 + 3 * k]
         assert np.hypot(*rel) == pytest.approx(np.hypot(*(other - own)), abs=1e-2)
-        assert o[10 + 3 * k] >= 0
+        assert o[OBS_DIM + 2 + 3 * k] >= 0
 
 
 def test_global_state_holds_the_truth():

@@ -9,6 +9,7 @@ import pytest
 from fleet.env import BatchedFleetEnv, glider_fleet_v0
 from fleet.env.ship import ShipBatch, StalestShip
 from fleet.env.vector import SB3VecEnv
+from fleet.guidance.observation import OBS_DIM
 from fleet.metrics.scoring import array_scores
 
 SHALLOW = {"ocean.depth_m": 300.0, "navigation.max_range_m": 1500.0}
@@ -16,7 +17,7 @@ SHALLOW = {"ocean.depth_m": 300.0, "navigation.max_range_m": 1500.0}
 
 def test_team_reward_is_the_array_score_given_to_every_agent_at_the_end_of_the_row():
     env = glider_fleet_v0.parallel_env(None, SHALLOW, task="array", collision_penalty=0.0)
-    assert env.observation_space("glider_0").shape == (8 + 6,)  # two neighbours' fixes
+    assert env.observation_space("glider_0").shape == (OBS_DIM + 6,)  # two neighbours' fixes
     env.reset(seed=2)
     landed_before_end, rewards = False, {}
     while env.agents:
@@ -43,7 +44,7 @@ def test_team_reward_is_the_array_score_given_to_every_agent_at_the_end_of_the_r
 def test_close_drops_collide_and_neighbours_are_observed():
     env = glider_fleet_v0.parallel_env(task="close_drops", overrides={"ocean.depth_m": 300.0})
     assert env.scenario.deployment.drop_interval_s == 5.0 and env.scenario.collisions.enabled
-    assert env.observation_space("glider_0").shape == (8 + 6,)
+    assert env.observation_space("glider_0").shape == (OBS_DIM + 6,)
     obs, _ = env.reset(seed=1)
     contacts, penalised = 0, False
     while env.agents:

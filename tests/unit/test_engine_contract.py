@@ -14,7 +14,9 @@ import fleet
 from fleet import engine
 from fleet.api import evaluate, simulate
 from fleet.engine.commands import Commands
+from fleet.engine.state import FALLING
 from fleet.guidance.control import SOURCES, Law, command
+from fleet.guidance.observation import ANGLE_EAST, ANGLE_NORTH, observe
 from tests.conftest import SCENARIOS
 
 #: the study's glider under a ship steaming east at 1 m/s over a row of targets, with a spread of dive rates
@@ -50,6 +52,49 @@ def test_the_proportional_angle_policy_is_the_built_in_law_under_a_moving_ship(t
     assert moved.max() > 1.0  # the law steers against a real offset (the ship's track moves the release)
     assert np.abs(a.x_m - b.x_m).max() < 1e-9 and np.abs(a.y_m - b.y_m).max() < 1e-9
     assert (a.fixes == b.fixes).all()
+
+
+def _atan(x, d):
+    return np.vectorize(lambda a, b: math.atan(a / b) if b > 0 else math.atan2(a, b), otypes=[float])(x, d)
+
+
+@pytest.mark.parametrize("timing", ["thesis_hold", "two_way"])
+def test_the_law_acts_on_the_held_measurement_or_the_held_offset(timing):
+    """Under thesis_hold the law's angle is the measurement, held from fix to fix at the fix's depth (the
+    study's sample-and-hold: constant while the vehicle sinks); on the channel it is the held offset seen at
+    the vehicle's depth now. The observation shows the angle the law acts on next."""
+    over = {**MOVING, "navigation.timing": timing, "ship.mode": "station", "deployment.drop_interval_s": 20.0,
+            "ocean.depth_m": 2000.0 if timing == "thesis_hold" else 400.0}  # thesis_hold: a fix every step above 750 m
+    if timing == "two_way":
+        over.update({"navigation.scheduler": "round_robin", "navigation.preset": "hipap_500",
+                     "navigation.bearing_sigma_deg": None})  # fmt: skip
+    sc = fleet.load_scenario(SCENARIOS / "thesis" / "basic_kinematic.yaml", overrides=over)
+    state, params, streams = engine.start(sc, trials=4, seed=2)
+    held_between = changed = fixes_seen = 0
+    while not engine.done(state):
+        prev_angle, prev_fixes = state.vehicles.held_rad.copy(), state.vehicles.fixes.copy()
+        state, _ = engine.step(state, params, streams)
+        v = state.vehicles
+        falling = v.status == FALLING
+        angle = v.held_rad
+        np.testing.assert_array_equal(observe(state, params)[..., [ANGLE_EAST, ANGLE_NORTH]], angle)
+        has = falling & (v.fixes > 0)
+        off = engine.held_fix(state, params)
+        if timing == "thesis_hold":
+            same = has & (v.fixes == prev_fixes)  # no new fix this step: the angle is held as it was
+            np.testing.assert_array_equal(angle[same], prev_angle[same])
+            held_between += int(same.sum())
+            new = has & (v.fixes > prev_fixes)  # a new fix: its offset seen at the fix's depth
+            want = _atan(off[new], np.broadcast_to(v.fix_depth_m[..., None], off.shape)[new])
+            np.testing.assert_allclose(angle[new], want, rtol=0, atol=1e-12)
+            fixes_seen += int(new.sum())
+        else:
+            want = _atan(off[has], np.broadcast_to(v.depth_m[..., None], off.shape)[has])
+            np.testing.assert_array_equal(angle[has], want)
+            changed += int((has & (v.fixes == prev_fixes) & np.any(angle != prev_angle, axis=-1)).sum())
+            fixes_seen += int(has.sum())
+    assert fixes_seen > 100
+    assert held_between > 100 if timing == "thesis_hold" else changed > 100  # seen sinking, between fixes
 
 
 def test_every_law_names_its_source_and_every_kernel_law_steers():

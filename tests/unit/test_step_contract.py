@@ -79,12 +79,13 @@ def _thesis(law: str):
 
 def proportional(state, params):
     """The study's law from outside (Eq. 3.6): -K alpha zdot_ref, alpha the angle of the held fix (its offset
-    from the vehicle's target) seen at the vehicle's depth, zdot_ref its group's planned dive rate; no fix yet:
-    no command. (The C library's atan, as the kernel's.)"""
+    from the vehicle's target, ``engine.held_fix``) seen at the depth the fix was taken at (thesis_hold holds
+    the measurement), zdot_ref its group's planned dive rate; no fix yet: no command."""
     v = state.vehicles
     gain = 2.0
-    depth = np.broadcast_to(v.depth_m[..., None], v.fix_off_m.shape)
-    alpha = np.vectorize(lambda x, d: math.atan(x / d) if d > 0 else math.atan2(x, d))(v.fix_off_m, depth)
+    off = engine.held_fix(state, params)
+    depth = np.broadcast_to(v.fix_depth_m[..., None], off.shape)
+    alpha = np.vectorize(lambda x, d: math.atan(x / d) if d > 0 else math.atan2(x, d))(off, depth)
     alpha = np.where(v.fixes[..., None] > 0, alpha, 0.0)
     return -gain * alpha * params.plan_dive_mps[None, :, None]
 
@@ -92,7 +93,9 @@ def proportional(state, params):
 def test_commands_equal_to_the_built_in_law_reproduce_the_built_in_run():
     built_in = fleet.simulate(_thesis("proportional_angle"), trials=20, seed=7)
     external, _ = loop(_thesis("external"), 20, 7, proportional)
-    pd.testing.assert_frame_equal(external.landings, built_in.landings, check_exact=True)
+    # to rounding: the built-in law holds the measured angle itself, atan(tan(alpha_m)) here
+    pd.testing.assert_frame_equal(external.landings, built_in.landings, check_exact=False, rtol=0, atol=1e-9)
+    assert (external.landings.fixes == built_in.landings.fixes).all()
     passive = fleet.simulate(_thesis("none"), trials=20, seed=7)
     assert passive.summary["sigma_e_m"] > 2 * built_in.summary["sigma_e_m"]  # the commands did steer
 

@@ -23,6 +23,16 @@ def true_angle(offset_m: float, depth_m: float) -> float:
     return math.atan2(offset_m, depth_m)
 
 
+@compiled(inline=True)
+def seen_from_target(angle: float, ship_from_target_m: float, depth_m: float) -> float:
+    """A thesis_hold fix's measured ``angle`` seen from above the vehicle's target at the fix's depth: the
+    angle itself when the ship is over the target, else the angle of the measured offset
+    (ship_from_target_m + depth_m tan(angle)) at ``depth_m``."""
+    if ship_from_target_m == 0.0:
+        return angle
+    return true_angle(ship_from_target_m + depth_m * math.tan(angle), depth_m)
+
+
 @compiled
 def thesis_next_fix(t_s: float, depth_m: float, sound_speed_mps: float) -> float:
     """Next fix time after one taken at ``t_s``: the two-way travel time later."""
