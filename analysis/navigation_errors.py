@@ -37,8 +37,10 @@ Figures per setting: the radial RMS landing error (m) with its 95 % interval
 (:func:`fleet.metrics.scoring.radial_rms_ci`, over all landings: the vehicles of one
 trial of the row share the ship, so its interval is a little optimistic),
 the paired change of e^2 against the source's weakest setting (the mean of
-e^2 - e0^2 over the same vehicles with its t interval), the mean north and
-east offsets, the share of fixes lost and the longest gap between fixes.
+e^2 - e0^2 over the same vehicles with its t interval), the mean offset
+ahead (along the ship's heading, the axis a mounting pitch acts on: north
+for the study's glider under a ship on station, east for the row's ship
+steaming east) and the mean east offset, the share of fixes lost and the longest gap between fixes.
 
     python analysis/navigation_errors.py [--trials N] [--row-trials N] [--out analysis/figures]
 
@@ -56,6 +58,7 @@ from pathlib import Path
 import numpy as np
 
 import fleet
+from fleet import engine
 from fleet.metrics.scoring import mean_ci, radial_rms_ci
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -117,7 +120,8 @@ README_ROWS = {"bias": ("0.1 deg", "0.5 deg"), "profile": ("eps 0.005", "eps 0.0
 
 
 def _theory_bias_m(sc, pitch_deg: float) -> float:
-    """beta D K / (K + 1): the offset (m, south) at which the proportional law stops steering out a pitch bias."""
+    """beta D K / (K + 1): the offset (m, astern: against the ship's heading) at which the proportional law stops
+    steering out a pitch bias."""
     k = sc.fleet["glider"].control.gain
     return math.radians(pitch_deg) * sc.ocean.depth_m * k / (k + 1.0)
 
@@ -151,7 +155,8 @@ def sweep(source: str, setup: str, trials: int, seed: int = 3):
         if label not in ASIDE:
             last[series] = label
         rms, rms_lo, rms_hi = radial_rms_ci(err)
-        north, (n_lo, n_hi) = mean_ci(d.error_y_m.to_numpy())
+        psi = float(engine.build_params(sc).kernel.ship.heading_rad[0])  # the frame a mounting pitch acts in
+        ahead, (n_lo, n_hi) = mean_ci(d.error_x_m.to_numpy() * math.sin(psi) + d.error_y_m.to_numpy() * math.cos(psi))
         s = res.summary
         rows.append({"source": source, "setup": setup, "setting": label, "strength": strength, "meaning": meaning,
                      "trials": trials, "landings": len(d), "seed": seed,
@@ -160,9 +165,9 @@ def sweep(source: str, setup: str, trials: int, seed: int = 3):
                      "step_from": prev or "", "step_change_m2": step, "step_change_lo_m2": s_lo,
                      "step_change_hi_m2": s_hi, "vs_true_range_m2": vs_ideal, "vs_true_range_lo_m2": i_lo,
                      "vs_true_range_hi_m2": i_hi,
-                     "mean_north_m": north, "mean_north_lo_m": n_lo, "mean_north_hi_m": n_hi,
+                     "mean_ahead_m": ahead, "mean_ahead_lo_m": n_lo, "mean_ahead_hi_m": n_hi,
                      "mean_east_m": float(s["bias_x_m"]), "sigma_e_m": float(s["sigma_e_m"]),
-                     "theory_north_m": (0.0 - _theory_bias_m(sc, strength) if source == "bias" else math.nan),
+                     "theory_ahead_m": (0.0 - _theory_bias_m(sc, strength) if source == "bias" else math.nan),
                      "fixes_lost_fraction": float(s["fixes_lost_fraction"]),
                      "max_fix_gap_s": float(s["max_fix_interval_s"]),
                      "mean_max_fix_gap_s": float(np.nanmean(d.max_fix_interval_s.to_numpy())),
@@ -179,7 +184,7 @@ def run(trials: int, row_trials: int, seed: int = 3, progress=print):
             for r in sweep(source, setup, row_trials if setup == ROW8 else trials, seed):
                 rows.append(r)
                 progress(f"{source:9s} {setup:14s} {r['setting']:24s} RMS {r['radial_rms_m']:6.2f} m "
-                         f"[{r['radial_rms_lo_m']:.2f}, {r['radial_rms_hi_m']:.2f}]  north {r['mean_north_m']:+6.2f}  "
+                         f"[{r['radial_rms_lo_m']:.2f}, {r['radial_rms_hi_m']:.2f}]  ahead {r['mean_ahead_m']:+6.2f}  "
                          f"lost {r['fixes_lost_fraction']:.4f}  max gap {r['max_fix_gap_s']:6.1f} s", flush=True)  # fmt: skip
     return pd.DataFrame(rows)
 
@@ -213,10 +218,10 @@ def plot(df, out: Path) -> None:
     for setup in SETUPS:
         d = part("bias", setup)
         _errorbar(ax, d.strength, d, color=colours[setup], label=f"{setup}: RMS")
-        ax.plot(d.strength, -d.mean_north_m, "s--", color=colours[setup], mfc="none", label=f"{setup}: mean south offset")
+        ax.plot(d.strength, -d.mean_ahead_m, "s--", color=colours[setup], mfc="none", label=f"{setup}: mean offset astern")
     b = part("bias", STUDY)
-    ax.plot(b.strength, -b.theory_north_m, "k:", label="theory beta D K / (K + 1)")
-    ax.set(title="bias: transducer mounting pitch", xlabel="mounting pitch (deg)", ylabel="landing error (m): RMS (95 % CI), mean south offset")
+    ax.plot(b.strength, -b.theory_ahead_m, "k:", label="theory beta D K / (K + 1)")
+    ax.set(title="bias: transducer mounting pitch", xlabel="mounting pitch (deg)", ylabel="landing error (m): RMS (95 % CI), mean offset astern")
 
     ax = axes[0, 1]  # profile
     for setup in SETUPS:
@@ -316,15 +321,15 @@ def _ci(v, lo, hi, fmt=".2f") -> str:
 
 def markdown(df) -> str:
     lines = ["| source | set-up | setting | radial RMS (m), 95 % CI | paired change of e^2 vs none (m^2), 95 % CI | "
-             "paired step from the setting before (m^2), 95 % CI | mean north offset (m), 95 % CI | "
-             "theory north (m) | mean east (m) | fixes lost | longest fix gap (s) |",
+             "paired step from the setting before (m^2), 95 % CI | mean offset ahead (m), 95 % CI | "
+             "theory ahead (m) | mean east (m) | fixes lost | longest fix gap (s) |",
              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
     for r in df.itertuples():
-        theory = "" if math.isnan(r.theory_north_m) else f"{r.theory_north_m:.2f}"
+        theory = "" if math.isnan(r.theory_ahead_m) else f"{r.theory_ahead_m:.2f}"
         lines.append(f"| {r.source} | {r.setup} | {r.setting} | {_ci(r.radial_rms_m, r.radial_rms_lo_m, r.radial_rms_hi_m)} "
                      f"| {_ci(r.paired_change_m2, r.paired_change_lo_m2, r.paired_change_hi_m2, '.1f')} "
                      f"| {_ci(r.step_change_m2, r.step_change_lo_m2, r.step_change_hi_m2, '.1f') if r.step_from else ''} "
-                     f"| {_ci(r.mean_north_m, r.mean_north_lo_m, r.mean_north_hi_m)} | {theory} | {r.mean_east_m:+.2f} "
+                     f"| {_ci(r.mean_ahead_m, r.mean_ahead_lo_m, r.mean_ahead_hi_m)} | {theory} | {r.mean_east_m:+.2f} "
                      f"| {100 * r.fixes_lost_fraction:.2f} % | {r.max_fix_gap_s:.1f} |")  # fmt: skip
     return "\n".join(lines) + "\n\nVerdicts (computed from the table):\n\n" + "\n".join(verdicts(df)) + "\n"
 
@@ -366,9 +371,9 @@ def verdicts(df) -> list[str]:
     b = df[(df.source == "bias") & (df.strength > 0)]
     for setup in SETUPS:
         d = b[b.setup == setup]
-        inside = ((d.mean_north_lo_m <= d.theory_north_m) & (d.theory_north_m <= d.mean_north_hi_m)).to_numpy()
-        ratio = (d.mean_north_m / d.theory_north_m).to_numpy()
-        out.append(f"- bias theory beta D K / (K + 1), {setup}: inside the 95 % interval of the mean north offset at "
+        inside = ((d.mean_ahead_lo_m <= d.theory_ahead_m) & (d.theory_ahead_m <= d.mean_ahead_hi_m)).to_numpy()
+        ratio = (d.mean_ahead_m / d.theory_ahead_m).to_numpy()
+        out.append(f"- bias theory beta D K / (K + 1), {setup}: inside the 95 % interval of the mean offset ahead at "
                    f"{int(inside.sum())} of {len(d)} pitches; measured / theory {ratio.min():.3f} to {ratio.max():.3f}")  # fmt: skip
     for setup in SETUPS:
         p = df[(df.source == "profile") & (df.setup == setup)].set_index("setting")
