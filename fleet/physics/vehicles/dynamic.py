@@ -18,8 +18,8 @@ as in the kinematic models):
 * weight at the centre of mass and buoyancy rho V g at the centre of
   buoyancy, ``cb_m`` above it along the axis (the righting moment
   rho V g R1 sin(tilt));
-* added mass along and across the axis (Lamb's spheroid coefficients,
-  ``fleet.physics.vehicles.bodies``) and added inertia about a transverse axis
+* added mass along and across the axis (the panel method on the body's mesh, or the scenario's
+  coefficients of Lamb's spheroid: ``fleet.physics.vehicles.bodies``) and added inertia about a transverse axis
   (``fleet.physics.vehicles.hydrostatics``), in Kirchhoff's form: the body and the
   water it carries, P = m11 v_a e + m22 v_n, change by the external forces,
   and the fluid's moment on the body is P x v (the Munk moment,
