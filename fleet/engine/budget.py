@@ -70,14 +70,15 @@ from fleet.scenario.schema import Scenario
 # divides them by the share of the cores the run gets beside the others' load, cores()), of warm runs in one
 # thread (fleet.simulate(..., workers=1) timed with time.process_time, the kernel loaded first). Measured
 # 2026-12 (issue 27): the default scenario 1.34e-4 s per trial of 4,000 steps (2,000 against 200 trials),
-# thesis/extended_kinematic 1.51e-4 (1,000 trials), fleet/row_of_8_staggered 1.87e-3 per trial of 8 gliders
+# thesis/extended_kinematic 1.51e-4 (1,000 trials) (re-measured after decision 0007, 2,000 against 200
+# trials, best of three: 6.6e-5 and 9.7e-5), fleet/row_of_8_staggered 1.87e-3 per trial of 8 gliders
 # (200 trials), concepts/00_reference_lander 6.94e-3 per trial of 8 landers on the study's sea (10 against 200
 # trials: 0.19 s besides, its terrain), 7.9e-8 more per resting vehicle-step (drops 600 s apart against 60);
 # the trade's 01_tracking cells 5.0 s of 50 trials.
 #: per falling vehicle-step of the compiled loop, by vehicle model (the study's thesis_hold fixes included).
 #: The passive lander's and the terrain's share are the reference lander's 1.41e-7 split evenly (not measured
 #: apart: every shipped lander is on terrain)
-FALL_S = {"basic": 2.2e-8, "extended": 2.6e-8, "passive": 7.0e-8, "dynamic": 0.0}
+FALL_S = {"basic": 4.5e-9, "extended": 1.2e-8, "passive": 7.0e-8, "dynamic": 0.0}
 #: per sub-step of the dynamic model (its RK4 step, fins and inner loop; dt / substep_s of them per step)
 SUBSTEP_S = 5.7e-7
 #: added per falling vehicle-step by each feature in use
