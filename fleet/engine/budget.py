@@ -82,7 +82,9 @@ FALL_S = {"basic": 4.5e-9, "extended": 1.2e-8, "passive": 7.0e-8, "dynamic": 0.0
 #: per sub-step of the dynamic model (its RK4 step, fins and inner loop; dt / substep_s of them per step)
 SUBSTEP_S = 5.7e-7
 #: added per falling vehicle-step by each feature in use
-CHANNEL_S = 2.0e-8  # two-way or one-way fixes over the shared channel
+#: two-way or one-way fixes over the shared channel (with the held offset's two arc tangents a step, which
+#: the basic model's figure held before decision 0007: 2.0e-8 + 1.0e-8)
+CHANNEL_S = 3.0e-8
 TERRAIN_S = 7.0e-8  # a seafloor that is not flat
 #: per mode of the shared (OU) current, and a depth profile of the current: the trade's deep_ocean and
 #: strong_current seas (both, 16 modes) against its study sea (neither): 0.9 s more process time for each

@@ -16,8 +16,8 @@ is compiled without it. Python reads fields as views: ``state.vehicles.pos_m``.
 What a controller may observe (the observation contract; see docs/engine.md):
 ``state.time_s``; per vehicle the held fix, :func:`held_fix` (offset from the
 vehicle's own target as measured) and ``state.vehicles.fix_valid_s`` (its time
-of validity; NaN before the first fix), ``fixes``, ``depth_m``, ``dive_mps``,
-``status``. Everything else (true positions, the channel, the water) is the
+of validity; NaN before the first fix), ``fixes``, ``held_rad`` (the angle the study's law acts on next),
+``depth_m``, ``dive_mps``, ``status``. Everything else (true positions, the channel, the water) is the
 simulator's truth, for scoring and centralised critics.
 """
 

@@ -16,7 +16,7 @@ figures (docs/env.md, Observation):
   vehicle above it); altitude: -1 (out of range) to that depth;
 - dive rate: plus or minus four times the fastest nominal dive rate plus
   1 m/s (the dynamic model's bodies can overshoot, pitch and swing);
-- the held angles: plus or minus pi/2 (an arc tangent's range).
+- the held angles: plus or minus pi (a measured angle at the surface is an atan2).
 
 Values outside the bounds are clipped into them (a vehicle drifting farther
 than that is off the scale, not an error).
@@ -100,7 +100,7 @@ def bounds(params, neighbours: int, speed_mps: float) -> tuple[np.ndarray, np.nd
     low[ALTITUDE], high[ALTITUDE] = -1.0, floor
     low[DIVE_RATE], high[DIVE_RATE] = -dive, dive
     low[SINCE_DROP], high[SINCE_DROP] = -float(np.max(params.drop_s)) - params.dt_s, t
-    low[[ANGLE_EAST, ANGLE_NORTH]], high[[ANGLE_EAST, ANGLE_NORTH]] = -0.5 * math.pi, 0.5 * math.pi
+    low[[ANGLE_EAST, ANGLE_NORTH]], high[[ANGLE_EAST, ANGLE_NORTH]] = -math.pi, math.pi
     per_low = np.array([-2 * far, -2 * far, -1.0])
     per_high = np.array([2 * far, 2 * far, t])
     assert len(NEIGHBOUR_FIELDS) == 3

@@ -71,32 +71,43 @@ def test_start_runs_one_block_only():
         engine.start(sc, trials=1001)
 
 
-def _thesis(law: str):
+#: the study's glider on the shared channel (HiPAP 500, round robin) instead of its idealised fixes
+CHANNEL = {"navigation.timing": "two_way", "navigation.scheduler": "round_robin", "navigation.preset": "hipap_500",
+           "navigation.bearing_sigma_deg": None}  # fmt: skip
+
+
+def _thesis(law: str, extra: dict | None = None):
     over = {"ocean.depth_m": 600.0, "fleet.glider.control.law": law, "fleet.glider.control.gain": 2.0,
-            "fleet.glider.count": 3, "fleet.glider.dive_rate_sigma_mps": 0.01}  # fmt: skip
+            "fleet.glider.count": 3, "fleet.glider.dive_rate_sigma_mps": 0.01, **(extra or {})}  # fmt: skip
     return fleet.load_scenario(SCENARIOS / "thesis" / "basic_kinematic.yaml", overrides=over)
 
 
 def proportional(state, params):
     """The study's law from outside (Eq. 3.6): -K alpha zdot_ref, alpha the angle of the held fix (its offset
-    from the vehicle's target, ``engine.held_fix``) seen at the depth the fix was taken at (thesis_hold holds
-    the measurement), zdot_ref its group's planned dive rate; no fix yet: no command."""
+    from the vehicle's target, ``engine.held_fix``) seen at the depth the fix was taken at under thesis_hold
+    (the study holds the measurement), at the vehicle's depth now on the channel (where ``fix_depth_m`` stays
+    0), zdot_ref its group's planned dive rate; no fix yet: no command. (The C library's atan, as the kernel's.)"""
     v = state.vehicles
     gain = 2.0
     off = engine.held_fix(state, params)
-    depth = np.broadcast_to(v.fix_depth_m[..., None], off.shape)
+    depth = np.where(v.fix_depth_m > 0, v.fix_depth_m, v.depth_m)
+    depth = np.broadcast_to(depth[..., None], off.shape)
     alpha = np.vectorize(lambda x, d: math.atan(x / d) if d > 0 else math.atan2(x, d))(off, depth)
     alpha = np.where(v.fixes[..., None] > 0, alpha, 0.0)
     return -gain * alpha * params.plan_dive_mps[None, :, None]
 
 
-def test_commands_equal_to_the_built_in_law_reproduce_the_built_in_run():
-    built_in = fleet.simulate(_thesis("proportional_angle"), trials=20, seed=7)
-    external, _ = loop(_thesis("external"), 20, 7, proportional)
-    # to rounding: the built-in law holds the measured angle itself, atan(tan(alpha_m)) here
-    pd.testing.assert_frame_equal(external.landings, built_in.landings, check_exact=False, rtol=0, atol=1e-9)
-    assert (external.landings.fixes == built_in.landings.fixes).all()
-    passive = fleet.simulate(_thesis("none"), trials=20, seed=7)
+@pytest.mark.parametrize("timing", ["thesis_hold", "two_way"])
+def test_commands_equal_to_the_built_in_law_reproduce_the_built_in_run(timing):
+    extra = CHANNEL if timing == "two_way" else {}
+    built_in = fleet.simulate(_thesis("proportional_angle", extra), trials=20, seed=7)
+    external, _ = loop(_thesis("external", extra), 20, 7, proportional)
+    if timing == "two_way":  # the held offset seen at the depth now: the built-in law's own operands
+        pd.testing.assert_frame_equal(external.landings, built_in.landings, check_exact=True)
+    else:  # to rounding: the built-in law holds the measured angle itself, atan(tan(alpha_m)) here
+        pd.testing.assert_frame_equal(external.landings, built_in.landings, check_exact=False, rtol=0, atol=1e-9)
+        assert (external.landings.fixes == built_in.landings.fixes).all()
+    passive = fleet.simulate(_thesis("none", extra), trials=20, seed=7)
     assert passive.summary["sigma_e_m"] > 2 * built_in.summary["sigma_e_m"]  # the commands did steer
 
 
@@ -127,9 +138,15 @@ def test_simulate_refuses_a_scenario_that_needs_commands():
         fleet.simulate(_thesis("external"), trials=2)
 
 
-def test_the_held_fix_is_the_offset_the_fix_measured():
-    """No measurement noise: a thesis_hold fix holds the vehicle's offset where the fix was taken."""
+@pytest.mark.parametrize("ship", ["over the target", "steaming past a row"])
+def test_the_held_fix_is_the_offset_the_fix_measured(ship):
+    """No measurement noise: a thesis_hold fix holds the vehicle's offset where the fix was taken, whether the
+    ship is over the target or away from it (on a track past a row of targets)."""
     over = {"navigation.bearing_sigma_deg": 0.0, "ocean.depth_m": 300.0}
+    if ship != "over the target":
+        over.update({"fleet.glider.count": 3, "deployment.drop_interval_s": 60.0, "deployment.release": "ship",
+                     "deployment.targets": {"layout": "line", "spacing_m": 60.0, "heading_deg": 90.0},
+                     "ship.mode": "track", "ship.waypoints_m": [[0.0, 0.0], [4000.0, 0.0]], "ship.speed_mps": 1.0})
     sc = fleet.load_scenario(SCENARIOS / "thesis" / "basic_kinematic.yaml", overrides=over)
     state, params, streams = engine.start(sc, trials=5, seed=3)
     checked = 0
