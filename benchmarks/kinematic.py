@@ -78,9 +78,17 @@ def engine_rate(trials: int, workers: int) -> float:
     return trials * state.vehicle_count * steps / elapsed
 
 
+def tree_env(tree: Path) -> dict:
+    """The environment a tree's ``fleet`` runs in: its own source and its own kernel cache (a folder per tree
+    under ``NUMBA_CACHE_DIR``, or the system's temporary folder), so one tree cannot evict the other's kernels
+    (an older fleet's ``import fleet`` deletes cache folders it does not own)."""
+    root = Path(os.environ.get("NUMBA_CACHE_DIR") or tempfile.gettempdir()) / f"kinematic-bench-{tree.name}"
+    return dict(os.environ, PYTHONPATH=str(tree), NUMBA_CACHE_DIR=str(root))
+
+
 def process_seconds(tree: Path, trials: int, workers: int) -> float:
     """Wall time of ``fleet run`` of tree's own thesis scenario, as a fresh process (its compile cache warm)."""
-    env = dict(os.environ, PYTHONPATH=str(tree))
+    env = tree_env(tree)
     with tempfile.TemporaryDirectory() as out:
         cmd = [sys.executable, "-m", "fleet", "run", str(tree / SCENARIO), "--trials", str(trials),
                "--workers", str(workers), "--out", out, "--quiet"]  # fmt: skip
@@ -90,7 +98,7 @@ def process_seconds(tree: Path, trials: int, workers: int) -> float:
 
 
 def warm(tree: Path) -> None:
-    env = dict(os.environ, PYTHONPATH=str(tree))
+    env = tree_env(tree)
     with tempfile.TemporaryDirectory() as out:
         subprocess.run([sys.executable, "-m", "fleet", "run", str(tree / SCENARIO), "--trials", "1000",
                         "--out", out, "--quiet"], check=True, env=env, cwd=tree)  # fmt: skip
