@@ -161,7 +161,7 @@ def test_the_memory_guard_stops_a_run_past_its_estimate(tmp_path, monkeypatch):
     import fleet.cli.run as run_cli
 
     monkeypatch.setattr(run_cli, "_limit", lambda budget: 1)
-    r = runner.invoke(app, ["run", "-n", "3000", "-q", "-o", str(tmp_path / "o")])
+    r = runner.invoke(app, ["run", "-n", "20000", "-q", "-o", str(tmp_path / "o")])  # about 1 s of kernel
     assert r.exit_code == 2, r.output
     assert r.stderr.strip().startswith("stopped: fleet's memory reached") and "estimate" in r.stderr
     assert not (tmp_path / "o").exists()
