@@ -112,16 +112,26 @@ def _rejected(st, x, idx, rabs):
 
 
 @compiled(inline=True)
-def normal(st):
-    """numpy's ``Generator.standard_normal()``: the 256-level ziggurat on the next outputs.
+def normal_inline(st):
+    """numpy's ``Generator.standard_normal()``: the 256-level ziggurat on the next outputs, inlined.
 
-    The fast test, which settles nearly every draw, is inlined where the kernel
-    draws; the rest is one call (numba compiles an inlined loop slowly).
+    The fast test, which settles nearly every draw, is inlined where it is
+    called; the rest is one call (numba compiles an inlined loop slowly). For
+    the draws of every vehicle's step (its process noise, a thesis_hold fix),
+    where a call per draw cost the thesis kernel 15 % of its time
+    (docs/decisions/0007).
     """
     x, idx, rabs, fast = _layer(st)
     if not fast:
         x = _rejected(st, x, idx, rabs)
     return x
+
+
+@compiled
+def normal(st):
+    """:func:`normal_inline` as one call: the draws off the vehicles' step (the ship's, the water's, the
+    channel's), where inlining it at every site would cost more compiling than it saves."""
+    return normal_inline(st)
 
 
 class KernelStreams(NamedTuple):
