@@ -78,7 +78,7 @@ def uniform(st):
     return (_pcg64_next(st) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@compiled(inline=True)
+@compiled
 def _layer(st):
     """One ziggurat trial: (the candidate x, its layer, its magnitude bits, accepted at once)."""
     r = _pcg64_next(st)
@@ -111,27 +111,17 @@ def _rejected(st, x, idx, rabs):
             return x
 
 
-@compiled(inline=True)
-def normal_inline(st):
-    """numpy's ``Generator.standard_normal()``: the 256-level ziggurat on the next outputs, inlined.
+@compiled
+def normal(st):
+    """numpy's ``Generator.standard_normal()``: the 256-level ziggurat on the next outputs.
 
-    The fast test, which settles nearly every draw, is inlined where it is
-    called; the rest is one call (numba compiles an inlined loop slowly). For
-    the draws of every vehicle's step (its process noise, a thesis_hold fix),
-    where a call per draw cost the thesis kernel 15 % of its time
-    (docs/decisions/0007).
+    The fast test, which settles nearly every draw, is inlined where the kernel
+    draws; the rest is one call (numba compiles an inlined loop slowly).
     """
     x, idx, rabs, fast = _layer(st)
     if not fast:
         x = _rejected(st, x, idx, rabs)
     return x
-
-
-@compiled
-def normal(st):
-    """:func:`normal_inline` as one call: the draws off the vehicles' step (the ship's, the water's, the
-    channel's), where inlining it at every site would cost more compiling than it saves."""
-    return normal_inline(st)
 
 
 class KernelStreams(NamedTuple):
@@ -154,7 +144,7 @@ def _state_of(g: np.random.Generator) -> np.ndarray:
     return np.array([st >> 64, st & _MASK64, inc >> 64, inc & _MASK64], dtype=np.uint64)
 
 
-@compiled(inline=True)
+@compiled
 def trial_streams(streams, i):
     """The states trial ``i`` draws from: row ``i`` of per-trial states (n, 4), or the block's one row (1, 4)."""
     r = i if streams.process.shape[0] > 1 else 0

@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from fleet.engine.draws import normal_inline, trial_streams
+from fleet.engine.draws import normal, trial_streams
 from fleet.engine.jit import compiled, optional
 from fleet.engine.state import Status
 from fleet.guidance.control import Law, hold_angle, saturate, study_law
@@ -196,8 +196,8 @@ def move_vehicle(p, s, streams, commands, floor, i, j, start, span):
     avail = span.end_t - start
     cu, cv, drifting = drift_velocity(s.water, p.profile, p.sea, i, 0.5 * (start + span.end_t), x, y, d)  # here, now
     noise = pj.noise_m_per_sqrt_s
-    n1 = normal_inline(streams.process)
-    n2 = normal_inline(streams.process)
+    n1 = normal(streams.process)
+    n2 = normal(streams.process)
     body, touched = move_body(p.dynamic, p, floor, j, r, pj, Motion(vx, vy, cu, cv, noise * n1, noise * n2), start,
                               avail, span.sqdt)  # fmt: skip
     if body:
@@ -345,8 +345,8 @@ def _thesis_fix(chan, p, s, streams, i, j, when, at_start):
         g_meas = streams.measurement
         ux, uy, uz = from_transducer(p.nav, r.pos_m[0] - sx, r.pos_m[1] - sy, d)
         ux, uy, uz, _ = measured(p.nav, sh, ux, uy, uz, streams.navigation)
-        mx = true_angle(ux, uz) + cfg.bearing_sigma_rad * normal_inline(g_meas)
-        my = true_angle(uy, uz) + cfg.bearing_sigma_rad * normal_inline(g_meas)
+        mx = true_angle(ux, uz) + cfg.bearing_sigma_rad * normal(g_meas)
+        my = true_angle(uy, uz) + cfg.bearing_sigma_rad * normal(g_meas)
         r.next_fix_s = thesis_next_fix(when, d, cfg.sound_speed_mps)
         if fix_lost(p.faults, r):
             return

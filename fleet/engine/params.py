@@ -172,7 +172,7 @@ class Params:
 
     @cached_property
     def meshes(self) -> Meshes:
-        return build_meshes(self.scenario)
+        return build_meshes(self.scenario, self.heightfield)
 
     def new_judge(self):
         """A narrow phase (:class:`fleet.physics.contact.Contacts`) for these bodies; None without collision checks.
@@ -206,8 +206,9 @@ class Meshes:
     obstacles: np.ndarray  # (o, 7) bounding-sphere centre (z up), radius, mesh origin
 
 
-def build_meshes(scenario: Scenario) -> Meshes:
-    floor = build_heightfield(scenario.ocean.seafloor, scenario.ocean.depth_m, scenario.site)
+def build_meshes(scenario: Scenario, floor: Heightfield | None) -> Meshes:
+    """The bodies' and obstacles' meshes; ``floor``: the scenario's heightfield (:func:`build_heightfield`;
+    None: flat), which the obstacles stand on."""
     meshes, folded, deployed = [], [], []
     for g in scenario.fleet.values():
         meshes += [body_mesh(g.body, deployed=False), body_mesh(g.body, deployed=True)]
@@ -313,7 +314,7 @@ def build_params(scenario: Scenario, seed: int | None = None, types_only: bool =
     heights = build_heightfield(scenario.ocean.seafloor, scenario.ocean.depth_m, scenario.site)
     collide = bool(scenario.collisions.enabled and (scenario.vehicles_per_trial > 1 or scenario.ocean.seafloor.obstacles))
     turning = any(g.model == Model.dynamic.name for g in scenario.fleet.values())  # bodies that land turned
-    meshes = build_meshes(scenario) if (collide or heights is not None or turning) else None
+    meshes = build_meshes(scenario, heights) if (collide or heights is not None or turning) else None
     shapes: Shapes | None = None
     if heights is not None or turning:
         shapes = landing_shapes(scenario, meshes, 0.0 if heights is None else heights.max_gradient())

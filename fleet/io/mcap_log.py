@@ -139,12 +139,12 @@ def _triangles(mesh, color, x=0.0, y=0.0, z=0.0) -> dict:
             "indices": [int(i) for i in np.asarray(mesh.faces).ravel()]}  # fmt: skip
 
 
-def _floor(scenario: Scenario, half_m: float) -> dict:
-    """The seafloor as a triangle list: the bathymetry's mesh decimated to FLOOR_CELLS a side."""
-    from fleet.physics.ocean.seafloor import Heightfield, build_heightfield
+def _floor(scenario: Scenario, half_m: float, field) -> dict:
+    """The seafloor as a triangle list: the bathymetry's mesh (``field``, the scenario's heightfield; None:
+    flat) decimated to FLOOR_CELLS a side."""
+    from fleet.physics.ocean.seafloor import Heightfield
 
     depth = scenario.ocean.depth_m
-    field = build_heightfield(scenario.ocean.seafloor, depth, scenario.site)
     if field is None:  # flat: a plain square around the deployment
         g = np.linspace(-half_m, half_m, FLOOR_CELLS + 1)
         field = Heightfield(-half_m, -half_m, float(g[1] - g[0]), np.full((g.size, g.size), depth))
@@ -202,11 +202,13 @@ def write_mcap(path: str | Path, scenario: Scenario, trajectories, events) -> di
     Returns counts of messages per topic.
     """
     from fleet.engine.params import build_meshes
+    from fleet.physics.ocean.seafloor import build_heightfield
     from fleet.physics.ship import build_plan
 
     plan = build_plan(scenario)
     depth = scenario.ocean.depth_m
-    meshes = build_meshes(scenario)
+    field = build_heightfield(scenario.ocean.seafloor, depth, scenario.site)
+    meshes = build_meshes(scenario, field)
     extent = float(np.nanmax(np.abs(trajectories[["x_m", "y_m"]].to_numpy()))) if len(trajectories) else 0.0
     half = max(50.0, 1.2 * extent, 1.2 * float(np.max(np.abs(plan.target_m))))
     keys = trajectories[["trial", "vehicle"]].drop_duplicates().to_numpy()
@@ -221,7 +223,7 @@ def write_mcap(path: str | Path, scenario: Scenario, trajectories, events) -> di
         out.add(0.0, "/tf", {"transforms": [_transform(0.0, f"t{t}/ship", *ship0.get(t, (0.0, 0.0)), 0.0)
                                             for t in trials]})  # fmt: skip
         scene = [
-            _entity(0.0, "world", "seafloor", triangles=[_floor(scenario, half)]),
+            _entity(0.0, "world", "seafloor", triangles=[_floor(scenario, half, field)]),
             _entity(0.0, "world", "targets", cylinders=[
                 _cylinder(tx, ty, -depth + 0.5, 2 * scenario.scoring.tolerance_m, 1.0, _color(0.1, 0.8, 0.2, 0.5))
                 for tx, ty in np.unique(plan.target_m, axis=0)]),

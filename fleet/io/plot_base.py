@@ -122,7 +122,7 @@ class Seabed:
         floor = build_heightfield(scenario.ocean.seafloor, scenario.ocean.depth_m, scenario.site)
         obstacles = []
         if scenario.ocean.seafloor.obstacles:
-            m = build_meshes(scenario)
+            m = build_meshes(scenario, floor)
             for k, row in zip(m.obstacle, m.obstacles, strict=True):
                 v = np.asarray(m.meshes[k].vertices, dtype=float) + row[4:7]  # the mesh where it stands, z up
                 xy = v[:, :2]
